@@ -7,6 +7,7 @@ find_package(CLI11 CONFIG QUIET)
 add_library(slithers_server_lib
   src/config.cpp
   src/model_repository.cpp
+  src/requests.cpp
   src/server.cpp
   src/status.cpp)
 add_library(slithers::server ALIAS slithers_server_lib)

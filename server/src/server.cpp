@@ -18,8 +18,8 @@
 
 #include "slithers/convert/convert.hpp"
 #include "slithers/core/metrics/metrics.hpp"
-#include "slithers/core/model/urdf.hpp"
 #include "slithers/core/optim/planner.hpp"
+#include "slithers/server/requests.hpp"
 #include "slithers/server/status.hpp"
 #include "slithers/v1/planner.grpc.pb.h"
 
@@ -93,94 +93,6 @@ namespace {
 
 grpc::Status unavailable_draining() {
   return {grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry on another replica"};
-}
-
-/// The robot of a Plan/Track request: hosted by name or inline.
-template <typename Request>
-Result<std::shared_ptr<const model::RobotModel>> resolve_robot(const Shared& shared, const Request& req,
-                                                               std::string_view prefix, std::string* label) {
-  const auto field = [&](std::string_view f) { return prefix.empty() ? std::string(f) : fmt::format("{}.{}", prefix, f); };
-  switch (req.robot_case()) {
-    case Request::kRobotName: {
-      *label = req.robot_name();
-      if (auto s = convert::validate_model_name(req.robot_name(), field("robot_name")); !s) return s.error();
-      auto e = shared.repo->get(req.robot_name());
-      if (!e) {
-        return Error{Code::kNotFound, fmt::format("{}: no hosted robot '{}' (hosted: {})", field("robot_name"),
-                                                  req.robot_name(), fmt::join(shared.repo->names(), ", "))};
-      }
-      return e->model;
-    }
-    case Request::kModel: {
-      *label = fmt::format("{} (inline)", req.model().name());
-      auto m = convert::model_from_proto(req.model(), field("model"));
-      if (!m) return std::move(m).error();
-      auto shared_model = model::make_shared_model(std::move(m).value());
-      if (!shared_model) return convert::prefix_error(std::move(shared_model).error(), field("model"));
-      return shared_model;
-    }
-    case Request::ROBOT_NOT_SET: break;
-  }
-  return invalid_argument(fmt::format("{}: required: set robot_name (a hosted model) or model (inline)",
-                                      field("robot")));
-}
-
-Status validate_request_id(const std::string& id, std::string_view field) {
-  if (id.size() > 128) return invalid_argument(fmt::format("{}: at most 128 characters, got {}", field, id.size()));
-  for (const char c : id) {
-    if (c < 0x20 || c > 0x7e) return invalid_argument(fmt::format("{}: only printable ASCII characters", field));
-  }
-  return Status::Ok();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Plan
-// ---------------------------------------------------------------------------------------------
-
-struct PlanJob {
-  std::shared_ptr<const model::RobotModel> model;
-  optim::PlannerOptions options;
-  path::Path path;
-  optim::State start;
-  double steady_start = 2.0;
-  std::uint32_t batch = 1;
-  std::string robot;
-  std::string request_id;
-};
-
-Result<PlanJob> prepare_plan(const Shared& shared, const v1::PlanRequest& req) {
-  PlanJob job;
-  if (auto s = validate_request_id(req.request_id(), "request_id"); !s) return s.error();
-  job.request_id = req.request_id();
-  auto m = resolve_robot(shared, req, "", &job.robot);
-  if (!m) return std::move(m).error();
-  job.model = std::move(m).value();
-  if (!req.has_path()) return invalid_argument("path: required: set poses (explicit timed poses) or generator");
-  auto opts = convert::options_from_proto(req.options(), *job.model, "options", convert::default_dt(req.path()));
-  if (!opts) return std::move(opts).error();
-  job.options = std::move(opts).value();
-  auto path = convert::path_from_proto(req.path(), job.options.dt, shared.config.max_path_length, "path");
-  if (!path) return std::move(path).error();
-  job.path = std::move(path).value();
-  if (req.has_start()) {
-    auto st = convert::state_from_proto(req.start(), *job.model, "start");
-    if (!st) return std::move(st).error();
-    job.start = std::move(st).value();
-  } else {
-    job.start = optim::zero_state(*job.model);
-  }
-  if (req.has_steady_start()) {
-    if (!std::isfinite(req.steady_start()) || req.steady_start() < 0.0) {
-      return invalid_argument(fmt::format("steady_start: must be finite and >= 0 (s), got {}", req.steady_start()));
-    }
-    job.steady_start = req.steady_start();
-  }
-  if (req.max_steps_per_message() > kMaxStepsPerMessage) {
-    return invalid_argument(fmt::format("max_steps_per_message: at most {}, got {}", kMaxStepsPerMessage,
-                                        req.max_steps_per_message()));
-  }
-  job.batch = std::max<std::uint32_t>(1, req.max_steps_per_message());
-  return job;
 }
 
 class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, public StoppableCall {
@@ -464,19 +376,11 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
  private:
   Status setup(const v1::TrackStart& start) {
     ++messages_;
-    if (auto s = validate_request_id(start.request_id(), "start.request_id"); !s) return s;
-    request_id_ = start.request_id();
-    auto m = resolve_robot(shared_, start, "start", &robot_);
-    if (!m) return std::move(m).error();
-    auto opts = convert::options_from_proto(start.options(), **m, "start.options", 0.1);
-    if (!opts) return std::move(opts).error();
-    optim::State st = optim::zero_state(**m);
-    if (start.has_start()) {
-      auto parsed = convert::state_from_proto(start.start(), **m, "start.start");
-      if (!parsed) return std::move(parsed).error();
-      st = std::move(parsed).value();
-    }
-    auto planner = optim::StepPlanner::create(*m, *opts, st);
+    auto setup = prepare_track(*shared_.repo, start);
+    if (!setup) return std::move(setup).error();
+    robot_ = setup->robot;
+    request_id_ = setup->request_id;
+    auto planner = optim::StepPlanner::create(setup->model, setup->options, setup->start);
     if (!planner) return convert::prefix_error(std::move(planner).error(), "start");
     planner_.emplace(std::move(planner).value());
     return Status::Ok();
@@ -578,13 +482,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     const auto t0 = begin(ctx);
     std::string label = "-";
     if (shared_.draining) return finish_unary(ctx, "PutRobot", label, t0, unavailable_draining());
-    auto m = model_of(*req, &label);
-    if (!m) return finish_unary(ctx, "PutRobot", label, t0, to_grpc_status(m.error()));
-    auto shared_model = model::make_shared_model(std::move(m).value());
-    if (!shared_model) {
-      return finish_unary(ctx, "PutRobot", label, t0,
-                          to_grpc_status(convert::prefix_error(std::move(shared_model).error(), "model")));
-    }
+    auto shared_model = model_from_put_request(*req, &label);
+    if (!shared_model) return finish_unary(ctx, "PutRobot", label, t0, to_grpc_status(shared_model.error()));
     auto created = shared_.repo->put(*shared_model);
     if (!created) {
       if (created.error().code != Code::kFailedPrecondition || created.error().message.find("built-in") == std::string::npos) {
@@ -626,7 +525,7 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
                      fmt::format("server busy: {} Plan/Track calls in progress (limit {}); retry later",
                                  shared_.config.max_concurrent_plans, shared_.config.max_concurrent_plans)});
     }
-    auto job = prepare_plan(shared_, *req);
+    auto job = prepare_plan(*shared_.repo, shared_.config.max_path_length, *req);
     if (!job) {
       shared_.release();
       return refuse(to_grpc_status(job.error()));
@@ -668,40 +567,6 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     auto* r = ctx->DefaultReactor();
     r->Finish(std::move(status));
     return r;
-  }
-
-  Result<model::RobotModel> model_of(const v1::PutRobotRequest& req, std::string* label) {
-    switch (req.source_case()) {
-      case v1::PutRobotRequest::kModel:
-        *label = req.model().name();
-        return convert::model_from_proto(req.model(), "model");
-      case v1::PutRobotRequest::kUrdf: {
-        const auto& u = req.urdf();
-        *label = u.name().empty() ? "(urdf)" : u.name();
-        const auto first = u.text().find_first_not_of(" \t\r\n");
-        if (first == std::string::npos || u.text()[first] != '<') {
-          return invalid_argument("urdf.text: expected URDF XML text starting with '<' (the server reads no files)");
-        }
-        auto opts = convert::urdf_options_from_proto(u, "urdf");
-        if (!opts) return std::move(opts).error();
-        auto m = model::load_urdf(u.text(), *opts);
-        if (!m) {
-          Error e = std::move(m).error();
-          // The import reads text, never a file: NOT_FOUND would be misleading here.
-          if (e.code == Code::kNotFound) e.code = Code::kInvalidArgument;
-          return convert::prefix_error(std::move(e), "urdf", "urdf");
-        }
-        if (!u.description().empty()) m->description = u.description();
-        if (auto s = convert::validate_model_name(m->name, "urdf.name"); !s) {
-          return Error{Code::kInvalidArgument,
-                       s.error().message + " (the URDF robot's name is not a valid model name: set urdf.name)"};
-        }
-        *label = m->name + " (urdf)";
-        return m;
-      }
-      case v1::PutRobotRequest::SOURCE_NOT_SET: break;
-    }
-    return invalid_argument("source: required: set model or urdf");
   }
 
   Shared& shared_;

@@ -16,13 +16,12 @@
 #include "slithers/core/result.hpp"
 #include "slithers/server/config.hpp"
 #include "slithers/server/model_repository.hpp"
+#include "slithers/server/requests.hpp"
 
 namespace slithers::server {
 
 /// Solved steps a Plan may hold queued for a slow reader before its solver waits.
 inline constexpr std::size_t kPlanQueueCapacity = 256;
-/// Largest accepted PlanRequest.max_steps_per_message.
-inline constexpr std::uint32_t kMaxStepsPerMessage = 256;
 /// Health service name of the planner (the overall status "" follows it).
 inline constexpr const char* kHealthServiceName = "slithers.v1.PlannerService";
 /// Response initial-metadata key carrying the replica id.

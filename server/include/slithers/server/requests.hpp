@@ -1,0 +1,61 @@
+#pragma once
+/// @file requests.hpp
+/// Validation of the requests that come from outside: each turns a decoded request message into
+/// what the service runs, or an Error whose message names the offending field. No I/O and no
+/// gRPC calls: the service, the fuzz targets and the tests share these functions.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/path/path.hpp"
+#include "slithers/core/result.hpp"
+#include "slithers/server/model_repository.hpp"
+#include "slithers/v1/planner.pb.h"
+
+namespace slithers::server {
+
+/// Largest accepted PlanRequest.max_steps_per_message.
+inline constexpr std::uint32_t kMaxStepsPerMessage = 256;
+
+/// request_id: at most 128 printable ASCII characters (it is logged).
+Status validate_request_id(const std::string& id, std::string_view field);
+
+/// A validated Plan request.
+struct PlanJob {
+  std::shared_ptr<const model::RobotModel> model;
+  optim::PlannerOptions options;
+  path::Path path;
+  optim::State start;
+  double steady_start = 2.0;
+  std::uint32_t batch = 1;
+  std::string robot;  ///< label for logs: the hosted name or "<name> (inline)"
+  std::string request_id;
+};
+
+/// PlanRequest -> PlanJob; the robot is looked up in `repo` or built from the inline model, the
+/// path has at most `max_path_length` poses.
+Result<PlanJob> prepare_plan(const ModelRepository& repo, std::size_t max_path_length, const v1::PlanRequest& req);
+
+/// A validated TrackStart.
+struct TrackSetup {
+  std::shared_ptr<const model::RobotModel> model;
+  optim::PlannerOptions options;
+  optim::State start;
+  std::string robot;  ///< label for logs
+  std::string request_id;
+};
+
+/// TrackStart -> TrackSetup (fields are named "start.<field>").
+Result<TrackSetup> prepare_track(const ModelRepository& repo, const v1::TrackStart& start);
+
+/// PutRobotRequest -> a validated, shareable model (from the Protobuf model or the URDF text).
+/// `label` receives a name for logs even when validation fails.
+Result<std::shared_ptr<const model::RobotModel>> model_from_put_request(const v1::PutRobotRequest& req,
+                                                                         std::string* label);
+
+}  // namespace slithers::server

@@ -1,0 +1,153 @@
+#include "slithers/server/requests.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "slithers/convert/convert.hpp"
+#include "slithers/core/model/urdf.hpp"
+
+namespace slithers::server {
+namespace {
+
+/// The robot of a Plan/Track request: hosted by name or inline.
+template <typename Request>
+Result<std::shared_ptr<const model::RobotModel>> resolve_robot(const ModelRepository& repo, const Request& req,
+                                                               std::string_view prefix, std::string* label) {
+  const auto field = [&](std::string_view f) { return prefix.empty() ? std::string(f) : fmt::format("{}.{}", prefix, f); };
+  switch (req.robot_case()) {
+    case Request::kRobotName: {
+      *label = req.robot_name();
+      if (auto s = convert::validate_model_name(req.robot_name(), field("robot_name")); !s) return s.error();
+      auto e = repo.get(req.robot_name());
+      if (!e) {
+        return Error{Code::kNotFound, fmt::format("{}: no hosted robot '{}' (hosted: {})", field("robot_name"),
+                                                  req.robot_name(), fmt::join(repo.names(), ", "))};
+      }
+      return e->model;
+    }
+    case Request::kModel: {
+      *label = fmt::format("{} (inline)", req.model().name());
+      auto m = convert::model_from_proto(req.model(), field("model"));
+      if (!m) return std::move(m).error();
+      auto shared_model = model::make_shared_model(std::move(m).value());
+      if (!shared_model) return convert::prefix_error(std::move(shared_model).error(), field("model"));
+      return shared_model;
+    }
+    case Request::ROBOT_NOT_SET: break;
+  }
+  return invalid_argument(fmt::format("{}: required: set robot_name (a hosted model) or model (inline)",
+                                      field("robot")));
+}
+
+Result<model::RobotModel> model_of(const v1::PutRobotRequest& req, std::string* label) {
+  switch (req.source_case()) {
+    case v1::PutRobotRequest::kModel:
+      *label = req.model().name();
+      return convert::model_from_proto(req.model(), "model");
+    case v1::PutRobotRequest::kUrdf: {
+      const auto& u = req.urdf();
+      *label = u.name().empty() ? "(urdf)" : u.name();
+      const auto first = u.text().find_first_not_of(" \t\r\n");
+      if (first == std::string::npos || u.text()[first] != '<') {
+        return invalid_argument("urdf.text: expected URDF XML text starting with '<' (the server reads no files)");
+      }
+      auto opts = convert::urdf_options_from_proto(u, "urdf");
+      if (!opts) return std::move(opts).error();
+      auto m = model::load_urdf(u.text(), *opts);
+      if (!m) {
+        Error e = std::move(m).error();
+        // The import reads text, never a file: NOT_FOUND would be misleading here.
+        if (e.code == Code::kNotFound) e.code = Code::kInvalidArgument;
+        return convert::prefix_error(std::move(e), "urdf", "urdf");
+      }
+      if (!u.description().empty()) m->description = u.description();
+      if (auto s = convert::validate_model_name(m->name, "urdf.name"); !s) {
+        return Error{Code::kInvalidArgument,
+                     s.error().message + " (the URDF robot's name is not a valid model name: set urdf.name)"};
+      }
+      *label = m->name + " (urdf)";
+      return m;
+    }
+    case v1::PutRobotRequest::SOURCE_NOT_SET: break;
+  }
+  return invalid_argument("source: required: set model or urdf");
+}
+
+}  // namespace
+
+Status validate_request_id(const std::string& id, std::string_view field) {
+  if (id.size() > 128) return invalid_argument(fmt::format("{}: at most 128 characters, got {}", field, id.size()));
+  for (const char c : id) {
+    if (c < 0x20 || c > 0x7e) return invalid_argument(fmt::format("{}: only printable ASCII characters", field));
+  }
+  return Status::Ok();
+}
+
+Result<PlanJob> prepare_plan(const ModelRepository& repo, std::size_t max_path_length, const v1::PlanRequest& req) {
+  PlanJob job;
+  if (auto s = validate_request_id(req.request_id(), "request_id"); !s) return s.error();
+  job.request_id = req.request_id();
+  auto m = resolve_robot(repo, req, "", &job.robot);
+  if (!m) return std::move(m).error();
+  job.model = std::move(m).value();
+  if (!req.has_path()) return invalid_argument("path: required: set poses (explicit timed poses) or generator");
+  auto opts = convert::options_from_proto(req.options(), *job.model, "options", convert::default_dt(req.path()));
+  if (!opts) return std::move(opts).error();
+  job.options = std::move(opts).value();
+  auto path = convert::path_from_proto(req.path(), job.options.dt, max_path_length, "path");
+  if (!path) return std::move(path).error();
+  job.path = std::move(path).value();
+  if (req.has_start()) {
+    auto st = convert::state_from_proto(req.start(), *job.model, "start");
+    if (!st) return std::move(st).error();
+    job.start = std::move(st).value();
+  } else {
+    job.start = optim::zero_state(*job.model);
+  }
+  if (req.has_steady_start()) {
+    if (!std::isfinite(req.steady_start()) || req.steady_start() < 0.0) {
+      return invalid_argument(fmt::format("steady_start: must be finite and >= 0 (s), got {}", req.steady_start()));
+    }
+    job.steady_start = req.steady_start();
+  }
+  if (req.max_steps_per_message() > kMaxStepsPerMessage) {
+    return invalid_argument(fmt::format("max_steps_per_message: at most {}, got {}", kMaxStepsPerMessage,
+                                        req.max_steps_per_message()));
+  }
+  job.batch = std::max<std::uint32_t>(1, req.max_steps_per_message());
+  return job;
+}
+
+Result<TrackSetup> prepare_track(const ModelRepository& repo, const v1::TrackStart& start) {
+  TrackSetup setup;
+  if (auto s = validate_request_id(start.request_id(), "start.request_id"); !s) return s.error();
+  setup.request_id = start.request_id();
+  auto m = resolve_robot(repo, start, "start", &setup.robot);
+  if (!m) return std::move(m).error();
+  setup.model = std::move(m).value();
+  auto opts = convert::options_from_proto(start.options(), *setup.model, "start.options", 0.1);
+  if (!opts) return std::move(opts).error();
+  setup.options = std::move(opts).value();
+  setup.start = optim::zero_state(*setup.model);
+  if (start.has_start()) {
+    auto parsed = convert::state_from_proto(start.start(), *setup.model, "start.start");
+    if (!parsed) return std::move(parsed).error();
+    setup.start = std::move(parsed).value();
+  }
+  return setup;
+}
+
+Result<std::shared_ptr<const model::RobotModel>> model_from_put_request(const v1::PutRobotRequest& req,
+                                                                         std::string* label) {
+  auto m = model_of(req, label);
+  if (!m) return std::move(m).error();
+  auto shared_model = model::make_shared_model(std::move(m).value());
+  if (!shared_model) return convert::prefix_error(std::move(shared_model).error(), "model");
+  return shared_model;
+}
+
+}  // namespace slithers::server
