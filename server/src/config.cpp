@@ -37,6 +37,33 @@ ParsedConfig parse_config(int argc, const char* const* argv) {
       ->capture_default_str();
   app.add_option("--replica-id", c.replica_id, "Replica id sent as x-slithers-replica metadata (default: host name)")
       ->envname("SLITHERS_REPLICA_ID");
+  // Limits.
+  const auto seconds = [&](const char* flag, double& value, const char* env, const char* help) {
+    app.add_option(flag, value, help)->envname(env)->capture_default_str()->group("Limits");
+  };
+  seconds("--max-plan-seconds", c.max_plan_seconds, "SLITHERS_MAX_PLAN_SECONDS",
+          "Deadline ceiling of a Plan call (s; 0 = the client's deadline only)");
+  seconds("--max-track-seconds", c.max_track_seconds, "SLITHERS_MAX_TRACK_SECONDS",
+          "Deadline ceiling of a Track session (s; 0 = the client's deadline only)");
+  seconds("--keepalive-time-seconds", c.keepalive_time_seconds, "SLITHERS_KEEPALIVE_TIME_SECONDS",
+          "Interval of server keepalive pings on a connection (s)");
+  seconds("--keepalive-timeout-seconds", c.keepalive_timeout_seconds, "SLITHERS_KEEPALIVE_TIMEOUT_SECONDS",
+          "Time a keepalive ping may go unanswered before the connection is closed (s)");
+  seconds("--keepalive-min-client-interval-seconds", c.keepalive_min_client_interval_seconds,
+          "SLITHERS_KEEPALIVE_MIN_CLIENT_INTERVAL_SECONDS",
+          "Shortest interval between client keepalive pings that is tolerated (s)");
+  seconds("--max-connection-idle-seconds", c.max_connection_idle_seconds, "SLITHERS_MAX_CONNECTION_IDLE_SECONDS",
+          "Close connections without calls after this long (s; 0 = never)");
+  seconds("--max-connection-age-seconds", c.max_connection_age_seconds, "SLITHERS_MAX_CONNECTION_AGE_SECONDS",
+          "Ask clients to reconnect after this long, so they spread over new replicas (s; 0 = never)");
+  seconds("--max-connection-age-grace-seconds", c.max_connection_age_grace_seconds,
+          "SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS",
+          "Time calls on an aged connection get to finish (s; 0 = unlimited)");
+  app.add_option("--max-streams-per-connection", c.max_streams_per_connection,
+                 "Concurrent calls on one HTTP/2 connection")
+      ->envname("SLITHERS_MAX_STREAMS_PER_CONNECTION")
+      ->capture_default_str()
+      ->group("Limits");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,6 +103,31 @@ Status validate(const ServerConfig& c) {
   }
   if (!std::isfinite(c.grace_seconds) || c.grace_seconds < 0.0) {
     return invalid_argument(fmt::format("--grace-seconds: must be finite and >= 0, got {}", c.grace_seconds));
+  }
+  // Durations become milliseconds in int channel arguments: at most ~24 days.
+  static constexpr double kMaxSeconds = 2'000'000.0;
+  const struct {
+    const char* flag;
+    double value;
+    double min;
+  } durations[] = {
+      {"--max-plan-seconds", c.max_plan_seconds, 0.0},
+      {"--max-track-seconds", c.max_track_seconds, 0.0},
+      {"--keepalive-time-seconds", c.keepalive_time_seconds, 1.0},
+      {"--keepalive-timeout-seconds", c.keepalive_timeout_seconds, 1.0},
+      {"--keepalive-min-client-interval-seconds", c.keepalive_min_client_interval_seconds, 1.0},
+      {"--max-connection-idle-seconds", c.max_connection_idle_seconds, 0.0},
+      {"--max-connection-age-seconds", c.max_connection_age_seconds, 0.0},
+      {"--max-connection-age-grace-seconds", c.max_connection_age_grace_seconds, 0.0},
+  };
+  for (const auto& d : durations) {
+    if (!std::isfinite(d.value) || d.value < d.min || d.value > kMaxSeconds) {
+      return invalid_argument(fmt::format("{}: must be between {} and {} (s), got {}", d.flag, d.min, kMaxSeconds, d.value));
+    }
+  }
+  if (c.max_streams_per_connection < 1) {
+    return invalid_argument(
+        fmt::format("--max-streams-per-connection: must be >= 1, got {}", c.max_streams_per_connection));
   }
   if (c.replica_id.size() > 253) return invalid_argument("--replica-id: at most 253 characters");
   for (const char ch : c.replica_id) {

@@ -51,7 +51,26 @@ class StoppableCall {
  public:
   virtual ~StoppableCall() = default;
   virtual void stop_for_shutdown() = 0;
+  /// Called about once a second by the watchdog, with Shared::mu held: enforce ceilings.
+  virtual void on_tick(std::chrono::system_clock::time_point /*now*/) {}
 };
+
+/// The deadline a call runs under: the client's, or `ceiling_s` after the call began when that
+/// is earlier (ceiling 0: the client's only). `*by_ceiling` tells which one binds.
+std::chrono::system_clock::time_point call_deadline(const grpc::CallbackServerContext& ctx, double ceiling_s,
+                                                    bool* by_ceiling) {
+  const auto client = ctx.deadline();
+  *by_ceiling = false;
+  if (ceiling_s <= 0.0) return client;
+  const auto ceiling = std::chrono::system_clock::now() +
+                       std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                           std::chrono::duration<double>(ceiling_s));
+  if (ceiling < client) {
+    *by_ceiling = true;
+    return ceiling;
+  }
+  return client;
+}
 
 }  // namespace
 
@@ -65,6 +84,7 @@ struct Shared {
   mutable std::mutex mu;
   mutable std::condition_variable idle_cv;
   std::set<StoppableCall*> calls;  // guarded by mu
+  bool watchdog_stop = false;      // guarded by mu
 
   bool try_acquire() {
     if (active.fetch_add(1) >= config.max_concurrent_plans) {
@@ -151,7 +171,8 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
   enum class Stop { kNone, kClient, kShutdown };
 
   void run() {
-    const auto deadline = ctx_->deadline();
+    bool by_ceiling = false;
+    const auto deadline = call_deadline(*ctx_, shared_.config.max_plan_seconds, &by_ceiling);
     const std::size_t n = job_.path.size();
     bool deadline_hit = false;
     for (std::size_t i = 0; i < n; ++i) {
@@ -184,7 +205,10 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
                                           solved_, n));
       } else if (deadline_hit) {
         final_ = grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                              fmt::format("deadline exceeded after {} of {} steps", solved_, n));
+                              by_ceiling ? fmt::format("deadline exceeded after {} of {} steps: the server's ceiling for "
+                                                       "a Plan call is {} s (--max-plan-seconds)",
+                                                       solved_, n, shared_.config.max_plan_seconds)
+                                         : fmt::format("deadline exceeded after {} of {} steps", solved_, n));
       } else {
         metrics_ = accumulator_.result();
         summary_msg_.mutable_summary()->CopyFrom(convert::to_proto(*metrics_, solved_));
@@ -304,6 +328,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
  public:
   TrackReactor(Shared& shared, grpc::CallbackServerContext* ctx, Clock::time_point t0)
       : shared_(shared), ctx_(ctx), t0_(t0), peer_(ctx->peer()) {
+    deadline_ = call_deadline(*ctx_, shared_.config.max_track_seconds, &deadline_by_ceiling_);
     shared_.add_call(this);
     StartRead(&request_);
   }
@@ -317,8 +342,8 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
       finish(unavailable_draining());
       return;
     }
-    if (std::chrono::system_clock::now() >= ctx_->deadline()) {
-      finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, fmt::format("deadline exceeded after {} goals", goals_)));
+    if (std::chrono::system_clock::now() >= deadline_) {
+      finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, deadline_message()));
       return;
     }
     if (request_.has_start()) {
@@ -373,6 +398,14 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     ctx_->TryCancel();
   }
 
+  /// A session idle past its deadline is cancelled here (a read may be pending, so Finish
+  /// cannot be called from this thread); one that sends a goal late gets DEADLINE_EXCEEDED.
+  void on_tick(std::chrono::system_clock::time_point now) override {
+    if (now < deadline_ || expired_.exchange(true)) return;
+    spdlog::info("Track peer={} id={}: {}; cancelling the session", peer_, request_id_, deadline_message());
+    ctx_->TryCancel();
+  }
+
  private:
   Status setup(const v1::TrackStart& start) {
     ++messages_;
@@ -421,6 +454,13 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     return Status::Ok();
   }
 
+  std::string deadline_message() const {
+    return deadline_by_ceiling_ ? fmt::format("deadline exceeded after {} goals: the server's ceiling for a Track "
+                                              "session is {} s (--max-track-seconds)",
+                                              goals_, shared_.config.max_track_seconds)
+                                : fmt::format("deadline exceeded after {} goals", goals_);
+  }
+
   void finish(grpc::Status status) {
     final_ = status;
     Finish(std::move(status));
@@ -431,6 +471,9 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   Clock::time_point t0_;
   std::string peer_;
   std::atomic<bool> stopping_{false};
+  std::atomic<bool> expired_{false};
+  std::chrono::system_clock::time_point deadline_;
+  bool deadline_by_ceiling_ = false;
   // Touched only by the reactions, which the library runs one at a time (one op outstanding).
   v1::TrackRequest request_;
   v1::TrackResponse response_;
@@ -572,6 +615,28 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
   Shared& shared_;
 };
 
+int to_ms(double seconds) { return static_cast<int>(std::lround(seconds * 1000.0)); }
+
+/// Keepalive and connection management as channel arguments (validate() bounds the values).
+void apply_limits(const ServerConfig& c, grpc::ServerBuilder& builder) {
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, to_ms(c.keepalive_time_seconds));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, to_ms(c.keepalive_timeout_seconds));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             to_ms(c.keepalive_min_client_interval_seconds));
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
+  if (c.max_connection_idle_seconds > 0.0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, to_ms(c.max_connection_idle_seconds));
+  }
+  if (c.max_connection_age_seconds > 0.0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, to_ms(c.max_connection_age_seconds));
+    if (c.max_connection_age_grace_seconds > 0.0) {
+      builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, to_ms(c.max_connection_age_grace_seconds));
+    }
+  }
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, c.max_streams_per_connection);
+}
+
 spdlog::level::level_enum parse_level(const std::string& s) {
   if (s == "warning") return spdlog::level::warn;
   return spdlog::level::from_str(s);
@@ -586,6 +651,15 @@ struct Server::Impl {
   int port = 0;
   std::mutex shutdown_mu;
   bool stopped = false;
+  std::thread watchdog;  ///< calls on_tick of every call once a second
+
+  void run_watchdog() {
+    std::unique_lock l(shared.mu);
+    while (!shared.idle_cv.wait_for(l, std::chrono::seconds(1), [&] { return shared.watchdog_stop; })) {
+      const auto now = std::chrono::system_clock::now();
+      for (auto* c : shared.calls) c->on_tick(now);
+    }
+  }
 };
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -613,10 +687,12 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   builder.RegisterService(impl->service.get());
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.SetMaxSendMessageSize(config.max_message_bytes);
+  apply_limits(config, builder);
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {
     return Error{Code::kUnavailable, fmt::format("--listen: cannot listen on '{}'", config.listen)};
   }
+  impl->watchdog = std::thread([p = impl.get()] { p->run_watchdog(); });
   auto* health = impl->server->GetHealthCheckService();
   health->SetServingStatus(true);
   health->SetServingStatus(kHealthServiceName, true);
@@ -668,6 +744,12 @@ void Server::shutdown(std::chrono::milliseconds grace) {
     sh.idle_cv.wait_for(l, std::chrono::seconds(5), [&] { return sh.calls.empty(); });
   }
   impl_->server->Wait();
+  {
+    std::lock_guard l(sh.mu);
+    sh.watchdog_stop = true;
+    sh.idle_cv.notify_all();
+  }
+  if (impl_->watchdog.joinable()) impl_->watchdog.join();
   impl_->stopped = true;
   spdlog::info("server stopped");
 }

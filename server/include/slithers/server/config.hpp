@@ -22,6 +22,27 @@ struct ServerConfig {
   int max_message_bytes = 16 * 1024 * 1024;         ///< --max-message-bytes (receive and send)
   double grace_seconds = 25.0;                      ///< --grace-seconds: drain time on SIGTERM
   std::string replica_id;                           ///< --replica-id; empty = the host name
+
+  // ----- Limits (defaults for a real deployment; deploy/README.md "Limits" explains them) -----
+  /// Deadline ceiling of a Plan call: it ends DEADLINE_EXCEEDED at the client's deadline or this
+  /// long after it started, whichever is first. 0 = the client's deadline only.
+  double max_plan_seconds = 300.0;                  ///< --max-plan-seconds
+  /// Deadline ceiling of a Track session (robots keep sessions open; this bounds abandoned ones).
+  /// 0 = the client's deadline only.
+  double max_track_seconds = 3600.0;                ///< --max-track-seconds
+  /// Server keepalive pings on idle connections, and how long to wait for the answer.
+  double keepalive_time_seconds = 60.0;             ///< --keepalive-time-seconds
+  double keepalive_timeout_seconds = 20.0;          ///< --keepalive-timeout-seconds
+  /// Shortest interval between client pings the server tolerates (more often: GOAWAY).
+  double keepalive_min_client_interval_seconds = 10.0;  ///< --keepalive-min-client-interval-seconds
+  /// Connections without calls for this long are closed (GOAWAY). 0 = never.
+  double max_connection_idle_seconds = 600.0;       ///< --max-connection-idle-seconds
+  /// Connections older than this get GOAWAY so clients reconnect and reach new replicas (HPA);
+  /// calls in progress then get max_connection_age_grace_seconds to finish. 0 = never.
+  double max_connection_age_seconds = 1800.0;       ///< --max-connection-age-seconds
+  double max_connection_age_grace_seconds = 3600.0; ///< --max-connection-age-grace-seconds
+  /// Concurrent streams on one HTTP/2 connection.
+  int max_streams_per_connection = 128;             ///< --max-streams-per-connection
 };
 
 /// The outcome of parsing the command line: a config, or an exit code with text to print
@@ -35,7 +56,11 @@ struct ParsedConfig {
 
 /// Parses flags (CLI11) with environment variables SLITHERS_LISTEN, SLITHERS_MODEL_DIR,
 /// SLITHERS_LOG_LEVEL, SLITHERS_MAX_CONCURRENT_PLANS, SLITHERS_MAX_PATH_LENGTH,
-/// SLITHERS_MAX_MESSAGE_BYTES, SLITHERS_GRACE_SECONDS, SLITHERS_REPLICA_ID as fallbacks.
+/// SLITHERS_MAX_MESSAGE_BYTES, SLITHERS_GRACE_SECONDS, SLITHERS_REPLICA_ID, SLITHERS_MAX_PLAN_SECONDS,
+/// SLITHERS_MAX_TRACK_SECONDS, SLITHERS_KEEPALIVE_TIME_SECONDS, SLITHERS_KEEPALIVE_TIMEOUT_SECONDS,
+/// SLITHERS_KEEPALIVE_MIN_CLIENT_INTERVAL_SECONDS, SLITHERS_MAX_CONNECTION_IDLE_SECONDS,
+/// SLITHERS_MAX_CONNECTION_AGE_SECONDS, SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS,
+/// SLITHERS_MAX_STREAMS_PER_CONNECTION as fallbacks.
 ParsedConfig parse_config(int argc, const char* const* argv);
 
 /// Checks ranges; messages name the flag.
