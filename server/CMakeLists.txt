@@ -3,18 +3,21 @@
 find_package(gRPC CONFIG REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+# TLS file checks in security.cpp (libssl-dev, a dependency of libgrpc-dev).
+find_package(OpenSSL REQUIRED)
 
 add_library(slithers_server_lib
   src/config.cpp
   src/model_repository.cpp
   src/requests.cpp
+  src/security.cpp
   src/server.cpp
   src/status.cpp)
 add_library(slithers::server ALIAS slithers_server_lib)
 target_include_directories(slithers_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_server_lib
   PUBLIC slithers_core slithers_convert slithers_proto gRPC::grpc++
-  PRIVATE gRPC::grpc++_reflection fmt::fmt spdlog::spdlog)
+  PRIVATE gRPC::grpc++_reflection fmt::fmt spdlog::spdlog OpenSSL::SSL OpenSSL::Crypto)
 if(TARGET CLI11::CLI11)
   target_link_libraries(slithers_server_lib PRIVATE CLI11::CLI11)
 endif()

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -22,7 +23,8 @@ std::string exit_code_help() {
          "  2  bad command line\n"
          "  3  server unreachable\n"
          "  4  unknown robot (NOT_FOUND)\n"
-         "  5  request rejected by the server (the message names the field)\n"
+         "  5  request rejected by the server (the message names the field), also a missing, unknown\n"
+         "     or read-only token (UNAUTHENTICATED, PERMISSION_DENIED)\n"
          "  6  invalid or missing local file (the message names the line)\n"
          "  7  server error (INTERNAL)\n"
          "  8  deadline exceeded\n"
@@ -45,7 +47,36 @@ Result<client::Options> client_options(const GlobalFlags& flags) {
   o.plan_timeout = std::chrono::milliseconds(std::llround(flags.plan_timeout_s * 1000.0));
   o.max_message_bytes = flags.max_message_mb * 1024 * 1024;
   o.retry.max_attempts = flags.retries + 1;
+  o.tls = flags.tls;
+  o.tls_ca_file = flags.tls_ca;
+  o.tls_cert_file = flags.tls_cert;
+  o.tls_key_file = flags.tls_key;
+  o.tls_server_name = flags.tls_server_name;
+  if (flags.tls_cert.empty() != flags.tls_key.empty())
+    return invalid_argument(flags.tls_cert.empty() ? "--tls-key: needs --tls-cert (the client certificate) too"
+                                                   : "--tls-cert: needs --tls-key (its private key) too");
+  if (!flags.tls_server_name.empty() && !o.uses_tls())
+    return invalid_argument("--tls-server-name: only meaningful with TLS (set --tls-ca or --tls)");
   return o;
+}
+
+Result<std::string> resolve_token(const GlobalFlags& flags) {
+  if (flags.token_file.empty()) return flags.env_token;
+  auto text = read_text_file(flags.token_file);
+  if (!text) return Error{text.error().code, "--token-file: " + text.error().message};
+  std::string_view rest = *text;
+  while (!rest.empty()) {
+    const std::size_t eol = std::min(rest.find('\n'), rest.size());
+    std::string_view line = rest.substr(0, eol);
+    rest.remove_prefix(std::min(eol + 1, rest.size()));
+    const std::size_t b = line.find_first_not_of(" \t\r");
+    if (b == std::string_view::npos || line[b] == '#') continue;
+    line.remove_prefix(b);
+    return std::string(line.substr(0, line.find_first_of(" \t\r")));
+  }
+  return invalid_argument(
+      fmt::format("--token-file: {}: holds no token (expected the token on its first non-comment line)",
+                  flags.token_file));
 }
 
 int exit_code_for(Code code) {
@@ -71,7 +102,19 @@ int report_error(std::string_view what, const Error& error, std::string_view ser
   switch (error.code) {
     case Code::kUnavailable:
       msg = fmt::format("{}: cannot reach the server at {} (UNAVAILABLE): {}\n"
-                        "  hint: is slithers-server running there? set the address with --server",
+                        "  hint: is slithers-server running there? set the address with --server; a TLS server\n"
+                        "  needs --tls-ca (and --tls-cert/--tls-key for mutual TLS), a plaintext one none of them",
+                        what, server, error.message);
+      break;
+    case Code::kUnauthenticated:
+      msg = fmt::format("{}: not authenticated by {} (UNAUTHENTICATED): {}\n"
+                        "  hint: pass the bearer token with --token-file FILE or the SLITHERS_TOKEN environment "
+                        "variable",
+                        what, server, error.message);
+      break;
+    case Code::kPermissionDenied:
+      msg = fmt::format("{}: not allowed by {} (PERMISSION_DENIED): {}\n"
+                        "  hint: changing models needs a token with the write role",
                         what, server, error.message);
       break;
     case Code::kNotFound:

@@ -41,7 +41,20 @@ struct GlobalFlags {
   double plan_timeout_s = 0.0;    ///< each plan attempt; 0 = none
   int max_message_mb = 64;
   int retries = 3;                ///< retries of idempotent calls after UNAVAILABLE
+  // Security (client/README.md, "Security").
+  bool tls = false;               ///< --tls: TLS with the system's roots
+  std::string tls_ca;             ///< --tls-ca, SLITHERS_TLS_CA (turns TLS on)
+  std::string tls_cert;           ///< --tls-cert, SLITHERS_TLS_CLIENT_CERT (mutual TLS)
+  std::string tls_key;            ///< --tls-key, SLITHERS_TLS_CLIENT_KEY
+  std::string tls_server_name;    ///< --tls-server-name, SLITHERS_TLS_SERVER_NAME
+  std::string token_file;         ///< --token-file, SLITHERS_TOKEN_FILE
+  std::string env_token;          ///< SLITHERS_TOKEN (never a flag: it would show in `ps`)
 };
+
+/// The bearer token: from --token-file (its first line that is neither blank nor a '#' comment,
+/// first field, so a server token-file line "<token> write" works too), else SLITHERS_TOKEN, else
+/// "". Errors name --token-file; the token itself never appears in a message.
+Result<std::string> resolve_token(const GlobalFlags& flags);
 
 /// Builds client options from the global flags; INVALID_ARGUMENT for a bad flag value.
 Result<client::Options> client_options(const GlobalFlags& flags);

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "cli_common.hpp"
 #include "json_syntax.hpp"
@@ -61,10 +63,26 @@ struct Context {
       rc = kExitUsage;
       return std::nullopt;
     }
+    // Local security files: a missing or unreadable one is a bad file (exit 6) naming the flag.
+    for (const auto& [flag, file] : {std::pair{"--tls-ca", &global.tls_ca}, std::pair{"--tls-cert", &global.tls_cert},
+                                     std::pair{"--tls-key", &global.tls_key}}) {
+      if (file->empty()) continue;
+      if (auto text = read_text_file(*file); !text) {
+        rc = report_file_error(Error{text.error().code, std::string(flag) + ": " + text.error().message});
+        return std::nullopt;
+      }
+    }
+    auto token = resolve_token(global);
+    if (!token) {
+      rc = report_file_error(token.error());
+      return std::nullopt;
+    }
+    opts->token = std::move(token).value();
     auto c = client::Client::connect(*opts);
     if (!c) {
       std::cerr << "slithers: error: " << c.error().message << "\n";
-      rc = kExitUsage;
+      rc = c.error().message.rfind("tls_", 0) == 0 || c.error().message.rfind("token", 0) == 0 ? kExitBadFile
+                                                                                                : kExitUsage;
       return std::nullopt;
     }
     return std::move(c).value();
@@ -804,11 +822,26 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--retries", g.retries, "Retries of a call or plan that failed with UNAVAILABLE")
       ->capture_default_str();
+  // Security: TLS and the bearer token (never a flag with the token itself: it would show in `ps`).
+  app.add_flag("--tls", g.tls, "Use TLS, verifying the server against the system's CA roots");
+  app.add_option("--tls-ca", g.tls_ca, "PEM CA bundle to verify the server's certificate against (turns TLS on)")
+      ->envname("SLITHERS_TLS_CA");
+  app.add_option("--tls-cert", g.tls_cert, "PEM client certificate chain for mutual TLS (with --tls-key)")
+      ->envname("SLITHERS_TLS_CLIENT_CERT");
+  app.add_option("--tls-key", g.tls_key, "PEM private key of --tls-cert")->envname("SLITHERS_TLS_CLIENT_KEY");
+  app.add_option("--tls-server-name", g.tls_server_name,
+                 "Name to check in the server's certificate instead of the host of --server (e.g. for IP targets)")
+      ->envname("SLITHERS_TLS_SERVER_NAME");
+  app.add_option("--token-file", g.token_file,
+                 "File holding the bearer token (first non-comment line); default: env SLITHERS_TOKEN")
+      ->envname("SLITHERS_TOKEN_FILE");
+  if (const char* t = std::getenv("SLITHERS_TOKEN")) g.env_token = t;
 
   const std::string sub_footer =
       "Global options (before or after the subcommand): --server ADDR (default localhost:50051, env\n"
       "SLITHERS_SERVER), --lb-policy pick_first|round_robin, --timeout S, --plan-timeout S,\n"
-      "--max-message-mb N, --retries N. See `slithers --help`.\n\n" +
+      "--max-message-mb N, --retries N; security: --tls, --tls-ca FILE, --tls-cert FILE, --tls-key FILE,\n"
+      "--tls-server-name NAME, --token-file FILE (or env SLITHERS_TOKEN). See `slithers --help`.\n\n" +
       exit_code_help();
   auto* robots = app.add_subcommand("robots", "List the robots hosted by the server");
 

@@ -5,7 +5,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -80,15 +83,70 @@ Status set_robot(Msg& msg, const std::string& robot, const std::optional<model::
   return Status::Ok();
 }
 
+/// Reads a PEM file for the channel credentials; INVALID_ARGUMENT naming the option and the path.
+Result<std::string> read_pem(const std::string& path, std::string_view option, std::string_view begin_marker) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return invalid_argument(fmt::format("{}: cannot read '{}': {}", option, path, std::strerror(errno)));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return invalid_argument(fmt::format("{}: cannot read '{}': read error", option, path));
+  if (text.find(begin_marker) == std::string::npos)
+    return invalid_argument(fmt::format("{}: '{}' is not PEM (no \"{}\" line)", option, path, begin_marker));
+  return text;
+}
+
+/// Channel credentials of the options: TLS (server verified; optional client certificate) or
+/// insecure.
+Result<std::shared_ptr<grpc::ChannelCredentials>> channel_credentials(const Options& o) {
+  if (!o.uses_tls()) {
+    if (!o.tls_server_name.empty())
+      return invalid_argument("tls_server_name: only meaningful with TLS (set tls or tls_ca_file)");
+    return grpc::InsecureChannelCredentials();
+  }
+  if (o.tls_cert_file.empty() != o.tls_key_file.empty())
+    return invalid_argument(o.tls_cert_file.empty() ? "tls_key_file: needs tls_cert_file (the client certificate) too"
+                                                    : "tls_cert_file: needs tls_key_file (its private key) too");
+  grpc::SslCredentialsOptions ssl;
+  if (!o.tls_ca_file.empty()) {
+    auto ca = read_pem(o.tls_ca_file, "tls_ca_file", "-----BEGIN CERTIFICATE-----");
+    if (!ca) return std::move(ca).error();
+    ssl.pem_root_certs = std::move(ca).value();
+  }
+  if (!o.tls_cert_file.empty()) {
+    auto cert = read_pem(o.tls_cert_file, "tls_cert_file", "-----BEGIN CERTIFICATE-----");
+    if (!cert) return std::move(cert).error();
+    auto key = read_pem(o.tls_key_file, "tls_key_file", "PRIVATE KEY-----");
+    if (!key) return std::move(key).error();
+    ssl.pem_cert_chain = std::move(cert).value();
+    ssl.pem_private_key = std::move(key).value();
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+Status check_token(const std::string& token) {
+  for (std::size_t i = 0; i < token.size(); ++i) {
+    const char c = token[i];
+    if (c < 0x21 || c > 0x7e)
+      return invalid_argument(fmt::format("token: character {} is not printable ASCII without spaces (0x{:02x})",
+                                          i + 1, static_cast<unsigned>(static_cast<unsigned char>(c))));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 struct Client::Impl {
   Options options;
+  std::string authorization;  ///< "Bearer <token>", or empty
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::PlannerService::Stub> stub;
   std::unique_ptr<grpc::health::v1::Health::Stub> health;
   mutable std::mutex rng_mu;
   mutable std::minstd_rand rng{std::random_device{}()};
+
+  /// Per-call metadata: the bearer token.
+  void authorize(grpc::ClientContext& ctx) const {
+    if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
+  }
 
   std::chrono::milliseconds backoff(int attempt) const {
     const auto& r = options.retry;
@@ -109,6 +167,7 @@ struct Client::Impl {
     for (int attempt = 1;; ++attempt) {
       grpc::ClientContext ctx;
       set_timeout(ctx, options.call_timeout);
+      authorize(ctx);
       Resp resp;
       const grpc::Status st = (stub.get()->*method)(&ctx, req, &resp);
       if (st.ok()) return resp;
@@ -138,17 +197,22 @@ Result<Client> Client::connect(const Options& options) {
     return invalid_argument("retry: backoff durations must be >= 0");
   if (options.call_timeout.count() < 0 || options.plan_timeout.count() < 0)
     return invalid_argument("call_timeout, plan_timeout: expected >= 0");
+  if (Status s = check_token(options.token); !s) return s.error();
+  auto creds = channel_credentials(options);
+  if (!creds) return std::move(creds).error();
 
   auto impl = std::make_shared<Impl>();
   impl->options = options;
+  if (!options.token.empty()) impl->authorization = "Bearer " + options.token;
   grpc::ChannelArguments args;
+  if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
   // Our own retry (whole-plan restarts) replaces gRPC's transparent retries of streams.
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
   if (!options.lb_policy.empty())
     args.SetServiceConfigJSON(fmt::format(R"({{"loadBalancingConfig":[{{"{}":{{}}}}]}})", options.lb_policy));
-  impl->channel = grpc::CreateCustomChannel(options.target, grpc::InsecureChannelCredentials(), args);
+  impl->channel = grpc::CreateCustomChannel(options.target, *creds, args);
   if (!impl->channel) return Error{Code::kInternal, fmt::format("target \"{}\": cannot create a channel", options.target)};
   impl->stub = v1::PlannerService::NewStub(impl->channel);
   impl->health = grpc::health::v1::Health::NewStub(impl->channel);
@@ -261,6 +325,7 @@ Result<PlanResult> Client::plan(const PlanRequest& request, const PlanHooks& hoo
   for (int number = 1;; ++number) {
     grpc::ClientContext ctx;
     set_timeout(ctx, impl_->options.plan_timeout);
+    impl_->authorize(ctx);
     Attempt attempt{number, {}};
     std::vector<optim::StepResult> steps;
     std::size_t received = 0;
@@ -431,6 +496,7 @@ Result<TrackSession> Client::track(const TrackRequest& request) const {
   im->channel = impl_->channel;
   im->ctx = std::make_unique<grpc::ClientContext>();
   set_timeout(*im->ctx, impl_->options.plan_timeout);
+  impl_->authorize(*im->ctx);
   im->stream = impl_->stub->Track(im->ctx.get());
   if (!im->stream->Write(first)) {
     const Error e = im->finish_with_status();
@@ -447,6 +513,7 @@ Result<HealthReply> Client::health(std::string_view service) const {
   grpc::health::v1::HealthCheckResponse resp;
   grpc::ClientContext ctx;
   set_timeout(ctx, impl_->options.call_timeout);
+  impl_->authorize(ctx);
   const grpc::Status st = impl_->health->Check(&ctx, req, &resp);
   HealthReply reply;
   reply.replica = replica_of(ctx);

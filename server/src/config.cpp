@@ -6,7 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
+
+#include "slithers/server/security.hpp"
 
 namespace slithers::server {
 
@@ -64,6 +67,26 @@ ParsedConfig parse_config(int argc, const char* const* argv) {
       ->envname("SLITHERS_MAX_STREAMS_PER_CONNECTION")
       ->capture_default_str()
       ->group("Limits");
+  // Security (security.hpp). No flag carries a token: SLITHERS_AUTH_TOKEN is read from the
+  // environment only.
+  app.add_option("--tls-cert", c.tls_cert, "PEM certificate chain; with --tls-key turns TLS on")
+      ->envname("SLITHERS_TLS_CERT")
+      ->group("Security");
+  app.add_option("--tls-key", c.tls_key, "PEM private key of --tls-cert")->envname("SLITHERS_TLS_KEY")->group("Security");
+  app.add_option("--tls-client-ca", c.tls_client_ca,
+                 "PEM CA bundle: mutual TLS, client certificates required and verified against it")
+      ->envname("SLITHERS_TLS_CLIENT_CA")
+      ->group("Security");
+  app.add_option("--auth-token-file", c.auth_token_file,
+                 "Bearer tokens, one '<token> [read|write]' per line (also env SLITHERS_AUTH_TOKEN: one write token)")
+      ->envname("SLITHERS_AUTH_TOKEN_FILE")
+      ->group("Security");
+  app.add_option("--auth-scope", c.auth_scope,
+                 "writes: PutRobot/DeleteRobot need a write token; all: every slithers.v1 call needs a token")
+      ->envname("SLITHERS_AUTH_SCOPE")
+      ->capture_default_str()
+      ->group("Security");
+  if (const char* token = std::getenv("SLITHERS_AUTH_TOKEN")) c.auth_token = token;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -133,6 +156,7 @@ Status validate(const ServerConfig& c) {
   for (const char ch : c.replica_id) {
     if (ch < 0x21 || ch > 0x7e) return invalid_argument("--replica-id: only printable ASCII without spaces");
   }
+  if (auto s = validate_security(c); !s) return s;
   return Status::Ok();
 }
 

@@ -20,6 +20,7 @@
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/server/requests.hpp"
+#include "slithers/server/security.hpp"
 #include "slithers/server/status.hpp"
 #include "slithers/v1/planner.grpc.pb.h"
 
@@ -78,6 +79,7 @@ std::chrono::system_clock::time_point call_deadline(const grpc::CallbackServerCo
 struct Shared {
   ServerConfig config;
   std::unique_ptr<ModelRepository> repo;
+  Authorizer auth;  // security.hpp: checked first by every slithers.v1 handler
   std::atomic<bool> draining{false};
   std::atomic<int> active{0};
   std::atomic<std::uint64_t> steps_total{0};
@@ -496,6 +498,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
   grpc::ServerUnaryReactor* ListRobots(grpc::CallbackServerContext* ctx, const v1::ListRobotsRequest*,
                                        v1::ListRobotsResponse* resp) override {
     const auto t0 = begin(ctx);
+    if (auto a = shared_.auth.check(*ctx, "ListRobots"); !a)
+      return finish_unary(ctx, "ListRobots", "-", t0, to_grpc_status(a));
     if (shared_.draining) return finish_unary(ctx, "ListRobots", "-", t0, unavailable_draining());
     for (const auto& e : shared_.repo->list()) *resp->add_robots() = convert::robot_info(*e.model, e.builtin);
     return finish_unary(ctx, "ListRobots", "-", t0, grpc::Status::OK);
@@ -504,6 +508,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
   grpc::ServerUnaryReactor* GetRobot(grpc::CallbackServerContext* ctx, const v1::GetRobotRequest* req,
                                      v1::GetRobotResponse* resp) override {
     const auto t0 = begin(ctx);
+    if (auto a = shared_.auth.check(*ctx, "GetRobot"); !a)
+      return finish_unary(ctx, "GetRobot", "-", t0, to_grpc_status(a));
     if (shared_.draining) return finish_unary(ctx, "GetRobot", req->name(), t0, unavailable_draining());
     if (auto s = convert::validate_model_name(req->name(), "name"); !s) {
       return finish_unary(ctx, "GetRobot", req->name(), t0, to_grpc_status(s.error()));
@@ -524,6 +530,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
                                      v1::PutRobotResponse* resp) override {
     const auto t0 = begin(ctx);
     std::string label = "-";
+    if (auto a = shared_.auth.check(*ctx, "PutRobot"); !a)
+      return finish_unary(ctx, "PutRobot", label, t0, to_grpc_status(a));
     if (shared_.draining) return finish_unary(ctx, "PutRobot", label, t0, unavailable_draining());
     auto shared_model = model_from_put_request(*req, &label);
     if (!shared_model) return finish_unary(ctx, "PutRobot", label, t0, to_grpc_status(shared_model.error()));
@@ -542,6 +550,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
   grpc::ServerUnaryReactor* DeleteRobot(grpc::CallbackServerContext* ctx, const v1::DeleteRobotRequest* req,
                                         v1::DeleteRobotResponse*) override {
     const auto t0 = begin(ctx);
+    if (auto a = shared_.auth.check(*ctx, "DeleteRobot"); !a)
+      return finish_unary(ctx, "DeleteRobot", "-", t0, to_grpc_status(a));
     if (shared_.draining) return finish_unary(ctx, "DeleteRobot", req->name(), t0, unavailable_draining());
     if (auto s = convert::validate_model_name(req->name(), "name"); !s) {
       return finish_unary(ctx, "DeleteRobot", req->name(), t0, to_grpc_status(s.error()));
@@ -562,6 +572,7 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
                    ms_since(t0), status_text(status));
       return new Refusal<grpc::ServerWriteReactor<v1::PlanResponse>>(std::move(status));
     };
+    if (auto a = shared_.auth.check(*ctx, "Plan"); !a) return refuse(to_grpc_status(a));
     if (shared_.draining) return refuse(unavailable_draining());
     if (!shared_.try_acquire()) {
       return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -588,6 +599,7 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
       spdlog::info("Track peer={} steps=0 duration_ms={:.1f} status={}", ctx->peer(), ms_since(t0), status_text(status));
       return new TrackRefusal(std::move(status));
     };
+    if (auto a = shared_.auth.check(*ctx, "Track"); !a) return refuse(to_grpc_status(a));
     if (shared_.draining) return refuse(unavailable_draining());
     if (!shared_.try_acquire()) {
       return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -672,6 +684,12 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   impl->shared.config = config;
   if (impl->shared.config.replica_id.empty()) impl->shared.config.replica_id = host_name();
   spdlog::set_level(parse_level(config.log_level));
+  // Security (security.hpp): TLS files and tokens are read here, once.
+  auto credentials = make_server_credentials(config);
+  if (!credentials) return std::move(credentials).error();
+  auto auth = Authorizer::create(config);
+  if (!auth) return std::move(auth).error();
+  impl->shared.auth = std::move(auth).value();
   auto repo = ModelRepository::open(config.model_dir);
   if (!repo) return std::move(repo).error();
   impl->shared.repo = std::move(repo).value();
@@ -683,7 +701,7 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   impl->service = std::make_unique<PlannerServiceImpl>(impl->shared);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &impl->port);
+  builder.AddListeningPort(config.listen, *credentials, &impl->port);
   builder.RegisterService(impl->service.get());
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.SetMaxSendMessageSize(config.max_message_bytes);
@@ -696,10 +714,9 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   auto* health = impl->server->GetHealthCheckService();
   health->SetServingStatus(true);
   health->SetServingStatus(kHealthServiceName, true);
-  spdlog::info("slithers-server listening on {} (port {}), replica {}, {} models hosted, model dir '{}' "
-               "(insecure: no TLS)",
+  spdlog::info("slithers-server listening on {} (port {}), replica {}, {} models hosted, model dir '{}' ({})",
                config.listen, impl->port, impl->shared.config.replica_id, impl->shared.repo->list().size(),
-               config.model_dir);
+               config.model_dir, transport_description(config));
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 

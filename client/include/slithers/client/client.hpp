@@ -61,6 +61,24 @@ struct Options {
   /// Largest message sent or received (bytes), > 0.
   int max_message_bytes = 64 * 1024 * 1024;
   RetryPolicy retry;
+
+  // ----- Security (see client/README.md, "Security") -----
+  /// TLS on: verify the server's certificate against `tls_ca_file`, or the system's roots when it
+  /// is empty. Setting any tls_* file below turns TLS on as well.
+  bool tls = false;
+  /// PEM CA bundle the server's certificate must chain to.
+  std::string tls_ca_file;
+  /// Client certificate chain and private key (PEM) for mutual TLS; both or neither.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  /// Name checked in the server's certificate instead of the target's host (e.g. for IP targets).
+  std::string tls_server_name;
+  /// Bearer token sent as metadata "authorization: Bearer <token>" on every call; empty = none.
+  /// Printable ASCII without spaces. Over an insecure channel it travels in clear text.
+  std::string token;
+
+  /// True when the channel uses TLS (tls or any tls_* file set).
+  bool uses_tls() const { return tls || !tls_ca_file.empty() || !tls_cert_file.empty() || !tls_key_file.empty(); }
 };
 
 /// One hosted robot, as listed.
@@ -191,8 +209,10 @@ struct HealthReply {
 
 class Client {
  public:
-  /// Checks the options (target non-empty, known lb_policy, positive sizes and attempts) and
-  /// creates the channel. Does not contact the server: gRPC connects on the first call.
+  /// Checks the options (target non-empty, known lb_policy, positive sizes and attempts, TLS files
+  /// readable PEM, cert and key together, token characters) and creates the channel. Does not
+  /// contact the server: gRPC connects (and does the TLS handshake) on the first call; a handshake
+  /// failure (wrong CA, name mismatch, client certificate refused) is UNAVAILABLE.
   static Result<Client> connect(const Options& options);
 
   ~Client();

@@ -43,6 +43,19 @@ struct ServerConfig {
   double max_connection_age_grace_seconds = 3600.0; ///< --max-connection-age-grace-seconds
   /// Concurrent streams on one HTTP/2 connection.
   int max_streams_per_connection = 128;             ///< --max-streams-per-connection
+
+  // ----- Security (security.hpp; deploy/README.md "Security") -----
+  /// PEM certificate chain and private key: both set = TLS; neither = insecure (a warning).
+  std::string tls_cert;                             ///< --tls-cert, SLITHERS_TLS_CERT
+  std::string tls_key;                              ///< --tls-key, SLITHERS_TLS_KEY
+  /// PEM CA bundle: mutual TLS, client certificates required and verified against it.
+  std::string tls_client_ca;                        ///< --tls-client-ca, SLITHERS_TLS_CLIENT_CA
+  /// Bearer tokens, one `<token> [read|write]` per line.
+  std::string auth_token_file;                      ///< --auth-token-file, SLITHERS_AUTH_TOKEN_FILE
+  /// One write token from the environment SLITHERS_AUTH_TOKEN only (never a flag: `ps` shows flags).
+  std::string auth_token;
+  /// "writes": PutRobot/DeleteRobot need a write token; "all": every slithers.v1 call needs one.
+  std::string auth_scope = "writes";                ///< --auth-scope, SLITHERS_AUTH_SCOPE
 };
 
 /// The outcome of parsing the command line: a config, or an exit code with text to print
