@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -20,24 +21,29 @@ namespace {
 constexpr mode_t kFileMode = 0640;
 constexpr mode_t kDirMode = 0750;
 constexpr const char* kTempMarker = ".tmp.";
+/// Longest model name (convert::kMaxModelNameLength, checked again here).
+constexpr std::size_t kMaxNameLength = 64;
+static_assert(kMaxNameLength == convert::kMaxModelNameLength);
 
-Error io_error(int err, const std::string& what) {
+/// An I/O failure of the repository in `dir`. The message names the directory first, then what
+/// failed and the system's reason.
+Error io_error(int err, const std::string& dir, const std::string& what) {
   Code code = Code::kInternal;
   if (err == ENOSPC || err == EDQUOT) code = Code::kResourceExhausted;
   // Read-only, inaccessible or vanished directory: the server is fine, its repository is not.
   if (err == EROFS || err == EACCES || err == EPERM || err == ENOENT || err == ENOTDIR) {
     code = Code::kFailedPrecondition;
   }
-  return Error{code, fmt::format("model repository: {}: {}", what, std::strerror(err))};
+  return Error{code, fmt::format("model repository '{}': {}: {}", dir, what, std::strerror(err))};
 }
 
 Status fsync_dir(const std::string& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return io_error(errno, fmt::format("open directory '{}'", dir));
+  if (fd < 0) return io_error(errno, dir, "open the directory");
   const int rc = ::fsync(fd);
   const int err = errno;
   ::close(fd);
-  if (rc != 0) return io_error(err, fmt::format("fsync directory '{}'", dir));
+  if (rc != 0) return io_error(err, dir, "fsync the directory");
   return Status::Ok();
 }
 
@@ -48,12 +54,15 @@ Status make_dirs(const std::string& dir) {
     pos = dir.find('/', pos + 1);
     partial = dir.substr(0, pos);
     if (partial.empty()) continue;
-    if (::mkdir(partial.c_str(), kDirMode) != 0 && errno != EEXIST) {
-      return io_error(errno, fmt::format("create directory '{}'", partial));
+    if (::mkdir(partial.c_str(), kDirMode) == 0) {
+      // mkdir applies the umask; the mode of a directory created here is exactly kDirMode.
+      if (::chmod(partial.c_str(), kDirMode) != 0) return io_error(errno, dir, fmt::format("chmod '{}'", partial));
+    } else if (errno != EEXIST) {
+      return io_error(errno, dir, fmt::format("create directory '{}'", partial));
     }
   }
   struct stat st {};
-  if (::stat(dir.c_str(), &st) != 0) return io_error(errno, fmt::format("stat '{}'", dir));
+  if (::stat(dir.c_str(), &st) != 0) return io_error(errno, dir, "stat");
   if (!S_ISDIR(st.st_mode)) return Error{Code::kFailedPrecondition, fmt::format("model repository: '{}' is not a directory", dir)};
   return Status::Ok();
 }
@@ -61,12 +70,12 @@ Status make_dirs(const std::string& dir) {
 /// Writes `data` to dir/name atomically: temp file in the same directory, fsync, rename, fsync dir.
 Status write_atomically(const std::string& dir, const std::string& name, const std::string& data) {
   std::string tmpl = fmt::format("{}/.{}{}XXXXXX", dir, name, kTempMarker);
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) return io_error(errno, fmt::format("create a temporary file in '{}'", dir));
+  const int fd = ::mkostemp(tmpl.data(), O_CLOEXEC);
+  if (fd < 0) return io_error(errno, dir, fmt::format("create a temporary file for '{}'", name));
   const auto fail = [&](int err, const std::string& what) {
     ::close(fd);
     ::unlink(tmpl.c_str());
-    return io_error(err, what);
+    return io_error(err, dir, what);
   };
   if (::fchmod(fd, kFileMode) != 0) return fail(errno, fmt::format("chmod '{}'", tmpl));
   std::size_t done = 0;
@@ -82,13 +91,13 @@ Status write_atomically(const std::string& dir, const std::string& name, const s
   if (::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmpl.c_str());
-    return io_error(err, fmt::format("close '{}'", tmpl));
+    return io_error(err, dir, fmt::format("close '{}'", tmpl));
   }
   const std::string target = fmt::format("{}/{}", dir, name);
   if (::rename(tmpl.c_str(), target.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmpl.c_str());
-    return io_error(err, fmt::format("rename to '{}'", target));
+    return io_error(err, dir, fmt::format("rename '{}' to '{}'", tmpl, target));
   }
   return fsync_dir(dir);
 }
@@ -104,6 +113,12 @@ Result<std::string> read_file(const std::string& path) {
 
 bool ends_with(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// A temporary file of write_atomically: ".<name>.json.tmp.XXXXXX". mkstemp's suffix has no '.',
+/// so a temporary file never ends in ".json" (and a model file named ".x.tmp.y.json" is no temp).
+bool is_temp_file(const std::string& f) {
+  return f.front() == '.' && f.find(kTempMarker) != std::string::npos && !ends_with(f, ".json");
 }
 
 }  // namespace
@@ -126,22 +141,50 @@ Result<std::unique_ptr<ModelRepository>> ModelRepository::open(const std::string
   return repo;
 }
 
-std::string ModelRepository::file_of(const std::string& name) const { return fmt::format("{}/{}.json", dir_, name); }
+Status ModelRepository::check_name(std::string_view name, std::string_view field) {
+  // Independent of the request validation on purpose: this is the last check before a name
+  // becomes a path.
+  if (name.empty()) return Error{Code::kInvalidArgument, fmt::format("{}: must not be empty", field)};
+  if (name.size() > kMaxNameLength) {
+    return Error{Code::kInvalidArgument,
+                 fmt::format("{}: at most {} characters, got {}", field, kMaxNameLength, name.size())};
+  }
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || c == '.';
+    if (!ok) {
+      return Error{Code::kInvalidArgument,
+                   fmt::format("{}: character 0x{:02x} not allowed in a model name (use [A-Za-z0-9_.-])", field,
+                               static_cast<unsigned>(static_cast<unsigned char>(c)))};
+    }
+  }
+  if (name == "." || name == "..") {
+    return Error{Code::kInvalidArgument, fmt::format("{}: '{}' is not a model name", field, name)};
+  }
+  return Status::Ok();
+}
+
+Result<std::string> ModelRepository::file_of(const std::string& name) const {
+  if (auto s = check_name(name); !s) return s.error();
+  if (dir_.empty()) return Error{Code::kFailedPrecondition, "model repository: memory only, no directory"};
+  return fmt::format("{}/{}.json", dir_, name);
+}
 
 Status ModelRepository::load() {
   DIR* dp = ::opendir(dir_.c_str());
-  if (dp == nullptr) return io_error(errno, fmt::format("list '{}'", dir_));
+  if (dp == nullptr) return io_error(errno, dir_, "list the directory");
   std::vector<std::string> files;
   while (const dirent* e = ::readdir(dp)) {
     const std::string f = e->d_name;
     if (f == "." || f == "..") continue;
-    if (f.front() == '.' && f.find(kTempMarker) != std::string::npos) {
+    if (is_temp_file(f)) {
       // Left over by a write interrupted before its rename: never acknowledged, safe to drop.
       const std::string p = fmt::format("{}/{}", dir_, f);
       if (::unlink(p.c_str()) == 0) spdlog::warn("model repository: removed leftover temporary file '{}'", p);
       continue;
     }
-    if (f.front() == '.' || !ends_with(f, ".json")) continue;
+    // Every "<name>.json", hidden ones too: ".x" is a valid model name and PutRobot stores it.
+    if (!ends_with(f, ".json")) continue;
     files.push_back(f);
   }
   ::closedir(dp);
@@ -211,7 +254,7 @@ std::vector<std::string> ModelRepository::names() const {
 
 Result<bool> ModelRepository::put(std::shared_ptr<const model::RobotModel> m) {
   if (!m) return Error{Code::kInternal, "model repository: null model"};
-  if (auto s = convert::validate_model_name(m->name, "model.name"); !s) return s.error();
+  if (auto s = check_name(m->name, "model.name"); !s) return s.error();
   std::lock_guard write_lock(write_mu_);
   bool created = true;
   {
@@ -235,6 +278,7 @@ Result<bool> ModelRepository::put(std::shared_ptr<const model::RobotModel> m) {
 }
 
 Status ModelRepository::remove(const std::string& name) {
+  if (auto s = check_name(name); !s) return s;
   std::lock_guard write_lock(write_mu_);
   {
     std::shared_lock lock(mu_);
@@ -245,8 +289,9 @@ Status ModelRepository::remove(const std::string& name) {
     }
   }
   if (!dir_.empty()) {
-    const std::string p = file_of(name);
-    if (::unlink(p.c_str()) != 0 && errno != ENOENT) return io_error(errno, fmt::format("delete '{}'", p));
+    auto p = file_of(name);
+    if (!p) return p.error();
+    if (::unlink(p->c_str()) != 0 && errno != ENOENT) return io_error(errno, dir_, fmt::format("delete '{}'", *p));
     if (auto s = fsync_dir(dir_); !s) return s;
   }
   std::unique_lock lock(mu_);

@@ -5,6 +5,10 @@
 /// directory), so a crash leaves either the old or the new file, never half of one.
 /// Thread-safe: reads share a lock; writes are serialised and swap the in-memory entry only after
 /// the file is durable.
+///
+/// Files are created 0640 and a directory the repository creates is 0750, whatever the umask.
+/// Defense in depth beyond the request validation: every name that reaches the file system is
+/// checked here again (check_name), so no name can address a file outside the directory.
 
 #include <map>
 #include <memory>
@@ -12,6 +16,7 @@
 #include <optional>
 #include <shared_mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "slithers/core/model/robot_model.hpp"
@@ -36,13 +41,22 @@ class ModelRepository {
   std::vector<Entry> list() const;
   std::vector<std::string> names() const;
 
+  /// INVALID_ARGUMENT unless `name` is 1..64 characters of [A-Za-z0-9_.-] and not "." or "..":
+  /// a single path component that stays inside the directory. `field` names it in the message.
+  static Status check_name(std::string_view name, std::string_view field = "name");
+
   /// Creates or replaces a hosted model (validated by the caller: make_shared_model) and persists
   /// it. Returns true when the name is new. Built-in names: FAILED_PRECONDITION. I/O errors:
   /// RESOURCE_EXHAUSTED for a full disk, FAILED_PRECONDITION for a read-only or inaccessible
   /// directory, INTERNAL otherwise; the hosted set is unchanged then.
   Result<bool> put(std::shared_ptr<const model::RobotModel> model);
-  /// NOT_FOUND for an unknown name, FAILED_PRECONDITION for a built-in.
+  /// NOT_FOUND for an unknown name, FAILED_PRECONDITION for a built-in, INVALID_ARGUMENT for a
+  /// name check_name refuses; I/O errors as put.
   Status remove(const std::string& name);
+
+  /// The file that holds model `name`: `<dir>/<name>.json`. INVALID_ARGUMENT for a name
+  /// check_name refuses; FAILED_PRECONDITION for a memory-only repository (empty dir).
+  Result<std::string> file_of(const std::string& name) const;
 
   const std::string& dir() const { return dir_; }
   /// Files skipped at load (for logs and tests).
@@ -51,7 +65,6 @@ class ModelRepository {
  private:
   explicit ModelRepository(std::string dir) : dir_(std::move(dir)) {}
   Status load();
-  std::string file_of(const std::string& name) const;
 
   std::string dir_;
   std::vector<std::string> skipped_;
