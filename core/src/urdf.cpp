@@ -26,6 +26,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -215,9 +216,32 @@ Result<std::vector<Variable>> base_variables(const UrdfImportOptions& options) {
   return vars;
 }
 
+/// urdfdom accepts joints that make a link its own ancestor (a joint from a link to itself, or a
+/// loop of links beside the tree); walking up from the tip or down the tree would never end.
+/// Linear: each link is walked once (1 = on the current walk, 2 = reaches the root).
+Status check_acyclic(const urdf::ModelInterface& urdf_model) {
+  std::map<const urdf::Link*, int> state;
+  for (const auto& entry : urdf_model.links_) {
+    std::vector<const urdf::Link*> walk;
+    for (urdf::LinkConstSharedPtr l = entry.second; l; l = l->getParent()) {
+      int& s = state[l.get()];
+      if (s == 2) break;
+      if (s == 1) {
+        return invalid_argument("urdf: malformed URDF: link " + in_quotes(l->name) +
+                                " is its own ancestor (the joints form a cycle)");
+      }
+      s = 1;
+      walk.push_back(l.get());
+    }
+    for (const urdf::Link* l : walk) state[l] = 2;
+  }
+  return Status::Ok();
+}
+
 Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImportOptions& options) {
   const urdf::LinkConstSharedPtr root = urdf_model.getRoot();
   if (!root) return invalid_argument("urdf: malformed URDF: no root link");
+  if (const Status st = check_acyclic(urdf_model); !st.ok()) return st.error();
 
   // --- base and tip links ---
   const std::string base_name = options.base_link.empty() ? root->name : options.base_link;
@@ -375,7 +399,13 @@ Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& opt
 #ifdef SLITHERS_HAVE_URDFDOM
   auto parsed = parse(xml);
   if (!parsed.ok()) return std::move(parsed).error();
-  return import(*parsed.value(), options);
+  auto result = import(*parsed.value(), options);
+  // urdfdom's links own their children (shared_ptr): links that form a cycle would keep each
+  // other alive after the model is dropped (a leak per malformed request) unless cut here.
+  for (auto& entry : parsed.value()->links_) {
+    if (entry.second) entry.second->child_links.clear();
+  }
+  return result;
 #else
   (void)options;
   return Error{Code::kFailedPrecondition, "urdf: this build of slithers has no URDF support (urdfdom not found)"};

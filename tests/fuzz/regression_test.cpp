@@ -1,0 +1,84 @@
+// Bugs found by the fuzz targets, checked for the exact outcome (the replay tests fuzz.replay.*
+// only check that the committed inputs no longer crash, hang or leak).
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "slithers/core/model/urdf.hpp"
+
+namespace slithers::model {
+namespace {
+
+// regressions/urdf/self_loop_*: urdfdom accepts a joint from a link to itself; walking up from
+// the tip looped for ever, the default-tip search recursed until the stack overflowed, and the
+// parsed links leaked (each holds itself).
+constexpr const char* kSelfLoop = R"(<robot name="loop">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+  <joint name="j0" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="self" type="revolute"><parent link="l2"/><child link="l2"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l2"/><child link="tip"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+</robot>)";
+
+// regressions/urdf/two_link_cycle_beside_tree: two links that are each other's parent, beside
+// a valid tree.
+constexpr const char* kTwoLinkCycle = R"(<robot name="cycle">
+  <link name="x"/><link name="y"/><link name="base"/><link name="arm"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="xy" type="continuous"><parent link="x"/><child link="y"/><axis xyz="0 0 1"/></joint>
+  <joint name="yx" type="continuous"><parent link="y"/><child link="x"/><axis xyz="0 0 1"/></joint>
+</robot>)";
+
+UrdfImportOptions chain(const std::string& base, const std::string& tip) {
+  UrdfImportOptions o;
+  o.base_link = base;
+  o.tip_link = tip;
+  return o;
+}
+
+void expect_cycle_error(const char* urdf, const UrdfImportOptions& options, const std::string& link) {
+  auto r = load_urdf(urdf, options);
+  ASSERT_FALSE(r.ok());
+  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("link '" + link + "' is its own ancestor"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(FuzzRegression, UrdfSelfLoopFromTipIsRejected) { expect_cycle_error(kSelfLoop, chain("", "tip"), "l2"); }
+
+TEST(FuzzRegression, UrdfSelfLoopAsBaseIsRejected) { expect_cycle_error(kSelfLoop, chain("l2", ""), "l2"); }
+
+TEST(FuzzRegression, UrdfSelfLoopOffTheChainIsRejected) {
+  // The chain base -> l1 itself is fine, but the file is malformed: rejected all the same.
+  expect_cycle_error(kSelfLoop, chain("", "l1"), "l2");
+}
+
+TEST(FuzzRegression, UrdfTwoLinkCycleIsRejected) {
+  auto r = load_urdf(kTwoLinkCycle, chain("", "x"));
+  ASSERT_FALSE(r.ok());
+  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("is its own ancestor (the joints form a cycle)"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(FuzzRegression, UrdfTreeWithoutCycleStillImports) {
+  // The cycle check must not reject a plain chain (the toy robot of urdf/toy.urdf, shortened).
+  auto r = load_urdf(R"(<robot name="ok"><link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+    <joint name="k" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
+      <limit lower="0" upper="1" velocity="1" effort="1"/></joint></robot>)",
+                     {});
+  if (!r.ok() && r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->num_joints(), 2);
+}
+
+}  // namespace
+}  // namespace slithers::model
