@@ -9,6 +9,7 @@ add_executable(service_integration_tests
   errors_test.cpp
   lifecycle_test.cpp
   process_test.cpp
+  limits_test.cpp
   repository_test.cpp
   track_test.cpp)
 target_link_libraries(service_integration_tests PRIVATE
