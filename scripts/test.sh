@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Every test: installs what it needs (apt), builds with warnings as errors and runs the whole
-# suite, then the core suite again under ASan + UBSan, then the container end-to-end check.
+# suite, then the load test (64 clients for 2 min) on its own, then the core suite again under
+# ASan + UBSan, then each libFuzzer target for a bounded time, then the container end-to-end check.
 # Works as root on a fresh Debian 12 machine. .ci/run calls exactly this.
-#   SLITHERS_SKIP_SANITIZE=1, SLITHERS_SKIP_IMAGE_E2E=1 skip those stages.
+#   SLITHERS_SKIP_LOAD=1, SLITHERS_SKIP_SANITIZE=1, SLITHERS_SKIP_FUZZ=1, SLITHERS_SKIP_IMAGE_E2E=1
+#   skip those stages; SLITHERS_FUZZ_SECONDS (default 60) is the time per fuzz target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -16,14 +18,26 @@ fi
 
 cmake --preset ci -G Ninja
 cmake --build --preset ci -j"$(nproc)"
-ctest --preset ci -j"$(nproc)" --timeout 900
+# The load test gets the machine to itself (it would slow the others and be slowed by them).
+ctest --preset ci -j"$(nproc)" --timeout 900 --label-exclude load
 echo "stage tests: $(( $(date +%s) - start )) s"
+
+if [ "${SLITHERS_SKIP_LOAD:-0}" != 1 ]; then
+  ctest --preset ci --timeout 900 --label-regex load --verbose
+  echo "stage load: $(( $(date +%s) - start )) s"
+fi
 
 if [ "${SLITHERS_SKIP_SANITIZE:-0}" != 1 ]; then
   cmake --preset asan -G Ninja -DSLITHERS_BUILD_SERVICE=OFF
   cmake --build --preset asan -j"$(nproc)"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan -j"$(nproc)" --timeout 900
   echo "stage sanitizers: $(( $(date +%s) - start )) s"
+fi
+
+if [ "${SLITHERS_SKIP_FUZZ:-0}" != 1 ]; then
+  scripts/install-deps.sh fuzz
+  scripts/fuzz.sh "${SLITHERS_FUZZ_SECONDS:-60}"
+  echo "stage fuzz: $(( $(date +%s) - start )) s"
 fi
 
 if [ "${SLITHERS_SKIP_IMAGE_E2E:-0}" != 1 ] && [ -x deploy/image-e2e.sh ]; then
