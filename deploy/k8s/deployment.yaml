@@ -82,6 +82,26 @@ spec:
             # and the client retries them on another replica.
             - name: SLITHERS_MAX_CONCURRENT_PLANS
               value: "4"
+            # PutRobot/DeleteRobot need a bearer token from this file (Secret slithers-auth, key
+            # `tokens`: one token per line, optionally followed by the role `write` or `read`;
+            # deploy/README.md "Security"). Reads and plans stay open (SLITHERS_AUTH_SCOPE=writes);
+            # set SLITHERS_AUTH_SCOPE=all to require a token for every call.
+            - name: SLITHERS_AUTH_TOKEN_FILE
+              value: /etc/slithers/auth/tokens
+            - name: SLITHERS_AUTH_SCOPE
+              value: writes
+            # Limits (deploy/README.md "Limits"): a Plan may run 5 min, a Track session 1 h;
+            # connections are recycled every 10 min so that pods the HPA adds get clients too.
+            - name: SLITHERS_MAX_PLAN_SECONDS
+              value: "300"
+            - name: SLITHERS_MAX_TRACK_SECONDS
+              value: "3600"
+            - name: SLITHERS_MAX_CONNECTION_AGE_SECONDS
+              value: "600"
+            - name: SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS
+              value: "3600"
+            - name: SLITHERS_MAX_MESSAGE_BYTES
+              value: "16777216"
             # Reported in the x-slithers-replica response metadata: the pod's name.
             - name: SLITHERS_REPLICA_ID
               valueFrom:
@@ -121,6 +141,7 @@ spec:
           volumeMounts:
             - {name: models, mountPath: /var/lib/slithers/models}
             - {name: tmp, mountPath: /tmp}
+            - {name: auth, mountPath: /etc/slithers/auth, readOnly: true}
       volumes:
         - name: model-files
           configMap:
@@ -132,3 +153,10 @@ spec:
           emptyDir:
             medium: Memory
             sizeLimit: 16Mi
+        # kubectl create secret generic slithers-auth --from-file=tokens=./tokens
+        # Not optional: without it the pods wait rather than serve with writes open.
+        - name: auth
+          secret:
+            secretName: slithers-auth
+            defaultMode: 0440
+            optional: false

@@ -115,6 +115,25 @@ def port_of(value, env_name="SLITHERS_LISTEN"):
     return int(m.group(1))
 
 
+def env_names_in(*parts):
+    """SLITHERS_* names that the C++ sources under the given directories mention."""
+    names = set()
+    for root, _, files in os.walk(os.path.join(SRC, *parts)):
+        for f in files:
+            if f.endswith((".cpp", ".hpp")):
+                with open(os.path.join(root, f), encoding="utf-8") as fh:
+                    names |= set(re.findall(r'"(SLITHERS_[A-Z0-9_]+)"', fh.read()))
+    return names
+
+
+def server_env_names():
+    return env_names_in("server")
+
+
+def client_env_names():
+    return env_names_in("client")
+
+
 def pod_spec():
     return one("Deployment")["spec"]["template"]["spec"]
 
@@ -311,6 +330,50 @@ class Kubernetes(unittest.TestCase):
         self.assertIn(cm_vols[0], init_mounts)
         self.assertIn(init_mounts[cm_vols[0]], " ".join(init["command"]))
 
+    def test_auth_tokens_come_from_a_secret_file_never_a_literal(self):
+        pod = pod_spec()
+        c = server_container()
+        env = container_env(c)
+        self.assertNotIn("SLITHERS_AUTH_TOKEN", env, "a token must not be a literal in the manifest")
+        token_file = env["SLITHERS_AUTH_TOKEN_FILE"]
+        vols = {v["name"]: v for v in pod["volumes"]}
+        (mount,) = [m for m in c["volumeMounts"] if token_file.startswith(m["mountPath"].rstrip("/") + "/")]
+        self.assertTrue(mount.get("readOnly"))
+        secret = vols[mount["name"]]["secret"]
+        self.assertFalse(secret.get("optional", False), "without the Secret, writes would be open")
+        self.assertEqual(secret.get("defaultMode", 0o644) & 0o007, 0, "tokens must not be world-readable")
+        self.assertIn(env.get("SLITHERS_AUTH_SCOPE", "writes"), ("writes", "all"))
+
+    def test_limits_are_set_and_connection_age_lets_new_pods_get_clients(self):
+        env = container_env(server_container())
+        for name in ("SLITHERS_MAX_PLAN_SECONDS", "SLITHERS_MAX_TRACK_SECONDS", "SLITHERS_MAX_CONNECTION_AGE_SECONDS",
+                     "SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS", "SLITHERS_MAX_CONCURRENT_PLANS"):
+            self.assertGreater(float(env[name]), 0, name)
+        self.assertGreaterEqual(float(env["SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS"]),
+                                float(env["SLITHERS_MAX_TRACK_SECONDS"]),
+                                "an aged connection must not cut Track sessions before their own ceiling")
+        for name in env:
+            self.assertIn(name, server_env_names(), f"{name} is not an environment variable the server reads")
+
+    def test_tls_overlay_mounts_the_certificates_and_probes_over_tls(self):
+        ops = yaml.safe_load(read("deploy", "k8s-tls", "tls-patch.yaml"))
+        env = {o["value"]["name"]: o["value"]["value"] for o in ops if o["path"].endswith("/env/-")}
+        (mount,) = [o["value"] for o in ops if o["path"].endswith("/volumeMounts/-")]
+        (vol,) = [o["value"] for o in ops if o["path"].endswith("/volumes/-")]
+        self.assertEqual(mount["name"], vol["name"])
+        self.assertTrue(mount.get("readOnly"))
+        self.assertEqual(vol["secret"].get("defaultMode", 0o644) & 0o007, 0)
+        for name in ("SLITHERS_TLS_CERT", "SLITHERS_TLS_KEY", "SLITHERS_TLS_CA"):
+            self.assertTrue(env[name].startswith(mount["mountPath"] + "/"), name)
+        for name in env:
+            self.assertIn(name, server_env_names() | client_env_names(), name)
+        probes = {o["path"].rsplit("/", 1)[1]: o["value"] for o in ops if o["path"].endswith("Probe")}
+        self.assertEqual(sorted(probes), ["livenessProbe", "readinessProbe", "startupProbe"])
+        for name, probe in probes.items():
+            cmd = probe["exec"]["command"]
+            self.assertEqual(cmd[:2], ["/usr/local/bin/slithers", "health"], name)
+            self.assertEqual(port_of(cmd[cmd.index("--server") + 1]), PORT, name)
+
     def test_hpa_scales_the_deployment_on_cpu(self):
         hpa = one("HorizontalPodAutoscaler")
         dep = one("Deployment")
@@ -431,6 +494,23 @@ def kustomize():
     if kinds != want:
         print("expected:", ", ".join(want))
         return 1
+    # The TLS overlay renders the same objects, its server container with exec probes only.
+    out = subprocess.run([kubectl, "kustomize", os.path.join(SRC, "deploy", "k8s-tls")], capture_output=True,
+                         text=True, env=env, timeout=60)
+    if out.returncode != 0:
+        print(out.stderr)
+        return 1
+    docs = [d for d in yaml.safe_load_all(out.stdout) if d]
+    if sorted(f"{d['kind']}/{d['metadata']['name']}" for d in docs) != want:
+        print("deploy/k8s-tls renders other objects than deploy/k8s")
+        return 1
+    (dep,) = [d for d in docs if d["kind"] == "Deployment"]
+    server = dep["spec"]["template"]["spec"]["containers"][0]
+    for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
+        if set(server[probe]) & {"grpc", "httpGet", "tcpSocket"} or "exec" not in server[probe]:
+            print(f"deploy/k8s-tls: {probe} must be an exec probe only, got {server[probe]}")
+            return 1
+    print("deploy/k8s-tls renders with exec probes")
     return 0
 
 
