@@ -277,6 +277,25 @@ TEST(AuthStartTest, BinaryRefusesShortTokensAndTokenFlags) {
   EXPECT_TRUE(contains(r.err, "--auth-scope")) << r.err;
 }
 
+TEST(AuthLogTest, RefusedCallsAreLoggedWithMethodPeerAndReasonButNotTheToken) {
+  TempDir dir;
+  write_file(dir.file("tokens"), std::string(kReadToken) + " read\n");
+  auto s = ServerProcess::start("logged", dir.path(), {"--auth-token-file", dir.file("tokens")});
+  auto stub = plaintext_stub(s.port());
+  const std::string unknown = "unknown-secret-token-value-42";
+  EXPECT_EQ(put_robot(*stub, model_named("mine"), "Bearer " + unknown).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(delete_robot(*stub, "husky_ur5e", kRead).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(s.stop(SIGTERM), 0);
+  const std::string log = s.log();
+  EXPECT_TRUE(contains(log, "auth: refused PutRobot peer=ipv4:127.0.0.1:")) << log;
+  EXPECT_TRUE(contains(log, "invalid token")) << log;
+  EXPECT_TRUE(contains(log, "auth: refused DeleteRobot")) << log;
+  EXPECT_TRUE(contains(log, "PERMISSION_DENIED")) << log;
+  EXPECT_FALSE(contains(log, unknown)) << log;
+  EXPECT_FALSE(contains(log, kReadToken)) << log;
+}
+
 TEST(AuthStartTest, NoTokenIsWarnedAtStart) {
   TempDir dir;
   auto s = ServerProcess::start("open", dir.path());
