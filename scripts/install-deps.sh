@@ -10,11 +10,11 @@ set -euo pipefail
 build=(cmake g++ make ninja-build pkg-config git ca-certificates
        libeigen3-dev libnlopt-cxx-dev libspdlog-dev libfmt-dev
        libgrpc++-dev protobuf-compiler protobuf-compiler-grpc libprotobuf-dev
-       liburdfdom-dev libcli11-dev)
+       liburdfdom-dev libcli11-dev libssl-dev)
 test=(libgtest-dev libgmock-dev googletest libbenchmark-dev
       liborocos-kdl-dev libkdl-parser-dev yamllint openssl procps curl python3 python3-yaml)
 runtime=(libnlopt-cxx0 libspdlog1.10 libfmt9 libgrpc++1.51 libgrpc29 libprotobuf32
-         liburdfdom-model3.0 ca-certificates)
+         liburdfdom-model3.0 libssl3 ca-certificates)
 container=(podman debootstrap buildah fuse-overlayfs uidmap)
 browser=(chromium)
 fuzz=(clang libclang-rt-14-dev)

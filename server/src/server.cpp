@@ -649,6 +649,36 @@ void apply_limits(const ServerConfig& c, grpc::ServerBuilder& builder) {
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, c.max_streams_per_connection);
 }
 
+/// Adds the replica id to the initial metadata of the calls whose handlers are not ours (the
+/// built-in grpc.health.v1 service and reflection); slithers.v1 handlers add it themselves.
+class ReplicaMetadataInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit ReplicaMetadataInterceptor(const std::string& replica_id) : replica_id_(replica_id) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      auto* md = methods->GetSendInitialMetadata();
+      if (md != nullptr && md->find(kReplicaMetadataKey) == md->end()) md->emplace(kReplicaMetadataKey, replica_id_);
+    }
+    methods->Proceed();
+  }
+
+ private:
+  const std::string& replica_id_;  // Shared::config outlives every call
+};
+
+class ReplicaMetadataInterceptorFactory final : public grpc::experimental::ServerInterceptorFactoryInterface {
+ public:
+  explicit ReplicaMetadataInterceptorFactory(const std::string& replica_id) : replica_id_(replica_id) {}
+  grpc::experimental::Interceptor* CreateServerInterceptor(grpc::experimental::ServerRpcInfo* info) override {
+    const std::string_view method = info->method() != nullptr ? info->method() : "";
+    if (method.rfind("/slithers.v1.", 0) == 0) return nullptr;
+    return new ReplicaMetadataInterceptor(replica_id_);
+  }
+
+ private:
+  const std::string& replica_id_;
+};
+
 spdlog::level::level_enum parse_level(const std::string& s) {
   if (s == "warning") return spdlog::level::warn;
   return spdlog::level::from_str(s);
@@ -706,6 +736,9 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.SetMaxSendMessageSize(config.max_message_bytes);
   apply_limits(config, builder);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<ReplicaMetadataInterceptorFactory>(impl->shared.config.replica_id));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {
     return Error{Code::kUnavailable, fmt::format("--listen: cannot listen on '{}'", config.listen)};

@@ -81,6 +81,28 @@ TEST(ServiceLifecycle, ShortDeadlineEndsWithDeadlineExceeded) {
   EXPECT_LT(live->server->steps_solved(), kLongSteps);
 }
 
+TEST(ServiceLifecycle, HealthAnswersCarryTheReplicaIdLikeEveryOtherCall) {
+  auto live = start_server(test_config());
+  ASSERT_NE(live, nullptr);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  ASSERT_TRUE(live->health->Check(&ctx, req, &resp).ok());
+  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  const auto& md = ctx.GetServerInitialMetadata();
+  ASSERT_EQ(md.count(server::kReplicaMetadataKey), 1U);
+  EXPECT_EQ(std::string(md.find(server::kReplicaMetadataKey)->second.data(),
+                        md.find(server::kReplicaMetadataKey)->second.size()),
+            "test-replica");
+  // The planner's own calls carry it exactly once too (the interceptor leaves them alone).
+  grpc::ClientContext list_ctx;
+  v1::ListRobotsRequest list_req;
+  v1::ListRobotsResponse list_resp;
+  ASSERT_TRUE(live->stub->ListRobots(&list_ctx, list_req, &list_resp).ok());
+  EXPECT_EQ(list_ctx.GetServerInitialMetadata().count(server::kReplicaMetadataKey), 1U);
+}
+
 TEST(ServiceLifecycle, HealthServingThenNotServingDuringShutdown) {
   auto config = test_config();
   config.grace_seconds = 30.0;
