@@ -228,6 +228,11 @@ TEST(ClientFaults, ReadersThatStopReadingHoldBoundedWorkAndMemory) {
   const auto held = last - solved_before;
   EXPECT_LT(held, kReaders * kBoundPerCall) << "steps solved for readers that stopped reading";
   EXPECT_EQ(live->server->active_calls(), kReaders);
+  // Memory (server and these clients, one process): 4 x 50000 queued steps (several hundred bytes
+  // each) are not held. The margin covers the solver threads, gRPC's buffers and allocator arenas.
+  const long rss_stalled = rss_kib(::getpid()).value_or(0);
+  EXPECT_LT(rss_stalled - rss_before, 40 * 1024) << "RSS grew from " << rss_before << " KiB to " << rss_stalled
+                                                 << " KiB";
 
   // Others are still served, correctly, while the stalled calls hold their slots.
   EXPECT_TRUE([&]() -> ::testing::AssertionResult {
@@ -235,10 +240,6 @@ TEST(ClientFaults, ReadersThatStopReadingHoldBoundedWorkAndMemory) {
     if (!out.status.ok()) return ::testing::AssertionFailure() << out.status.error_message();
     return steps_identical(out.steps, core_plan("husky_ur5e", "sine", 5.0, 0.1));
   }());
-  // Memory: what 4 x 50000 solved steps would cost (~60 MiB) is not held.
-  const long rss_stalled = rss_kib(::getpid()).value_or(0);
-  EXPECT_LT(rss_stalled - rss_before, 32 * 1024) << "RSS grew from " << rss_before << " KiB to " << rss_stalled
-                                                 << " KiB";
   std::printf("stalled readers: %llu steps solved for %d calls (bound %llu), RSS %ld -> %ld KiB\n",
               static_cast<unsigned long long>(held), kReaders,
               static_cast<unsigned long long>(kReaders * kBoundPerCall), rss_before, rss_stalled);

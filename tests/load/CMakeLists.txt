@@ -21,7 +21,7 @@ if(_load_warmup GREATER 15)
   set(_load_warmup 15)
 endif()
 math(EXPR _load_timeout "${SLITHERS_LOAD_SECONDS} + 180")
-math(EXPR _load_plans "${SLITHERS_LOAD_CLIENTS} * 2")
+math(EXPR _load_plans "${SLITHERS_LOAD_CLIENTS} * 4")
 
 add_test(NAME LoadTest
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_load.sh

@@ -8,11 +8,14 @@
 //    It includes the server's solve, its queue, gRPC, the kernel and this client's scheduling.
 //  - time to first step: from just before the client starts the Plan call to the arrival of its
 //    first step (connection already established; includes request validation and the first solve).
+//  - call time: from the start of a Plan call to its OK status, for calls inside the window;
+//    call time / steps per call is the mean time a step takes within a stream under this load.
 //  - measured window: [warm-up, duration]. Steps and latencies count when they arrive inside it;
 //    call outcomes count over the whole run (a failure during warm-up is still a failure).
 //  - server memory: VmRSS and VmHWM of /proc/PID/status, sampled every second. "after warm-up" is
 //    the first sample at or after the end of warm-up, "end" the last sample before the duration
-//    ran out, growth = (end - after warm-up) / after warm-up.
+//    ran out, growth = (end - after warm-up) / after warm-up. The trend is the least-squares slope
+//    of the samples after warm-up (KiB per minute), a leak indicator less noisy than two points.
 //
 // Exit codes: 0 all calls ok and memory within the limit; 1 a call failed (status not allowed by
 // --allow-code, or a broken stream: steps out of order, missing, or no summary last); 2 server
@@ -310,7 +313,7 @@ class Histogram {
 // ---------------------------------------------------------------------------------------------
 
 struct ClientStats {
-  Histogram gap, first;
+  Histogram gap, first, call;
   std::uint64_t steps_total = 0;   // every step received
   std::uint64_t steps_window = 0;  // steps that arrived inside the measured window
   std::uint64_t calls_ok = 0;
@@ -457,6 +460,8 @@ void run_client(int id, Shared& sh, ClientStats& st) {
       note_failure("STREAM", broken);
     } else {
       ++st.calls_ok;
+      const auto t_end = Clock::now();
+      if (t_call >= sh.window_start && t_end <= sh.end) st.call.record(ns_between(t_call, t_end));
     }
   }
 }
@@ -490,7 +495,26 @@ struct MemReport {
   long peak_rss_kb = 0, hwm_kb = 0, after_warmup_kb = 0, end_kb = 0;
   double growth_percent = 0.0;
   std::size_t samples = 0;
+  double trend_kib_per_min = 0.0;
+  std::size_t trend_samples = 0;
 };
+
+/// Least-squares slope of rss_kb over t (KiB/s) for the samples with t >= from.
+double slope(const std::vector<MemSample>& samples, double from, std::size_t* used) {
+  double n = 0, st = 0, sr = 0, stt = 0, str = 0;
+  for (const auto& s : samples) {
+    if (s.t < from) continue;
+    const double r = static_cast<double>(s.rss_kb);
+    n += 1;
+    st += s.t;
+    sr += r;
+    stt += s.t * s.t;
+    str += s.t * r;
+  }
+  *used = static_cast<std::size_t>(n);
+  const double den = n * stt - st * st;
+  return n >= 2 && den > 0 ? (n * str - st * sr) / den : 0.0;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Output
@@ -590,6 +614,7 @@ int main(int argc, char** argv) {
   for (const auto& s : stats) {
     all.gap.merge(s.gap);
     all.first.merge(s.first);
+    all.call.merge(s.call);
     all.steps_total += s.steps_total;
     all.steps_window += s.steps_window;
     all.calls_ok += s.calls_ok;
@@ -614,6 +639,7 @@ int main(int argc, char** argv) {
       const auto after = std::find_if(samples.begin(), samples.end(), [&](const MemSample& s) { return s.t >= *o.warmup_s; });
       mem.after_warmup_kb = after != samples.end() ? after->rss_kb : samples.back().rss_kb;
       mem.end_kb = samples.back().rss_kb;
+      mem.trend_kib_per_min = 60.0 * slope(samples, *o.warmup_s, &mem.trend_samples);
       mem.growth_percent = mem.after_warmup_kb > 0 ? 100.0 * static_cast<double>(mem.end_kb - mem.after_warmup_kb) /
                                                          static_cast<double>(mem.after_warmup_kb)
                                                    : 0.0;
@@ -651,6 +677,15 @@ int main(int argc, char** argv) {
               us(all.first.quantile(0.50)).c_str(), us(all.first.quantile(0.90)).c_str(),
               us(all.first.quantile(0.99)).c_str(), us(static_cast<double>(all.first.max())).c_str(),
               static_cast<unsigned long long>(all.first.count()));
+  std::printf("  call time (Plan start to OK status; %ld steps):              p50 %s  p90 %s  p99 %s  max %s  (n=%llu)\n",
+              steps_per_call, us(all.call.quantile(0.50)).c_str(), us(all.call.quantile(0.90)).c_str(),
+              us(all.call.quantile(0.99)).c_str(), us(static_cast<double>(all.call.max())).c_str(),
+              static_cast<unsigned long long>(all.call.count()));
+  if (all.call.count() > 0) {
+    std::printf("  = %.1f us per step within a stream at the median call (inter-step gaps below ~10 us are steps\n"
+                "    already buffered on the client: the solver ran ahead of this reader)\n",
+                all.call.quantile(0.5) / 1e3 / static_cast<double>(steps_per_call));
+  }
   if (o.server_pid != 0) {
     if (mem.sampled) {
       std::printf("server memory (pid %ld, /proc status every 1 s, %zu samples): peak VmRSS %s MiB, VmHWM %s MiB, "
@@ -658,6 +693,8 @@ int main(int argc, char** argv) {
                   o.server_pid, mem.samples, mib(mem.peak_rss_kb).c_str(), mib(mem.hwm_kb).c_str(),
                   mib(mem.after_warmup_kb).c_str(), mib(mem.end_kb).c_str(), mem.growth_percent,
                   o.max_rss_growth_percent);
+      std::printf("  trend after warm-up: %+.1f KiB/min (least squares over %zu samples)\n", mem.trend_kib_per_min,
+                  mem.trend_samples);
     }
     if (mem.vanished) std::printf("server memory: the server process vanished during the run\n");
   }
@@ -700,13 +737,16 @@ int main(int argc, char** argv) {
        << ",\n  \"failed_by_status\": " << counts(all.failed) << ",\n  \"allowed_by_status\": " << counts(all.allowed)
        << ",\n  \"steps_total\": " << all.steps_total << ",\n  \"steps_window\": " << all.steps_window
        << ",\n  \"steps_per_s\": " << steps_per_s << ",\n  \"inter_step_gap\": " << hist(all.gap)
-       << ",\n  \"time_to_first_step\": " << hist(all.first);
+       << ",\n  \"time_to_first_step\": " << hist(all.first) << ",\n  \"call_time\": " << hist(all.call);
     if (o.server_pid != 0) {
       js << ",\n  \"server_memory\": {\"pid\": " << o.server_pid << ", \"samples\": " << mem.samples
          << ", \"vanished\": " << (mem.vanished ? "true" : "false") << ", \"peak_rss_kib\": " << mem.peak_rss_kb
          << ", \"hwm_kib\": " << mem.hwm_kb << ", \"after_warmup_kib\": " << mem.after_warmup_kb
          << ", \"end_kib\": " << mem.end_kb << ", \"growth_percent\": " << mem.growth_percent
-         << ", \"limit_percent\": " << o.max_rss_growth_percent << "}";
+         << ", \"limit_percent\": " << o.max_rss_growth_percent << ", \"trend_kib_per_min\": " << mem.trend_kib_per_min
+         << ",\n    \"rss_kib_by_second\": [";
+      for (std::size_t i = 0; i < samples.size(); ++i) js << (i ? ", " : "") << samples[i].rss_kb;
+      js << "]}";
     }
     js << ",\n  \"exit_code\": " << exit_code << "\n}\n";
   }
