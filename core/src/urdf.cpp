@@ -34,6 +34,7 @@
 
 #ifdef SLITHERS_HAVE_URDFDOM
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <exception>
@@ -107,7 +108,55 @@ class CapturingHandler final : public console_bridge::OutputHandler {
 };
 
 /// Parses with urdfdom. console_bridge's output handler is process-global, hence the mutex.
+/// urdfdom links each joint's parent to its child (shared_ptr) before it has checked the whole
+/// file: joints that form a cycle (a joint from a link to itself, or links that are each other's
+/// parents) then leak, even when urdfdom rejects the file for another reason. Found by the
+/// fuzz target tests/fuzz/fuzz_urdf.cpp. The same XML parser (tinyxml) reads the joints first;
+/// text it cannot read is left to urdfdom's own messages. Linear: each link is left once.
+Status check_joint_cycles(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
+  if (robot == nullptr) return Status::Ok();
+  std::map<std::string, std::vector<std::string>> children;  // parent link -> child links
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = j->FirstChildElement("parent");
+    const TiXmlElement* child = j->FirstChildElement("child");
+    const char* p = parent != nullptr ? parent->Attribute("link") : nullptr;
+    const char* c = child != nullptr ? child->Attribute("link") : nullptr;
+    if (p != nullptr && c != nullptr) children[p].emplace_back(c);
+  }
+  // Depth-first search without recursion; 1 = on the current path, 2 = done.
+  std::map<std::string, int> state;
+  for (const auto& entry : children) {
+    if (state[entry.first] != 0) continue;
+    std::vector<std::pair<std::string, std::size_t>> stack = {{entry.first, 0}};
+    state[entry.first] = 1;
+    while (!stack.empty()) {
+      auto& [link, next] = stack.back();
+      const auto it = children.find(link);
+      if (it == children.end() || next >= it->second.size()) {
+        state[link] = 2;
+        stack.pop_back();
+        continue;
+      }
+      const std::string child = it->second[next++];
+      int& s = state[child];
+      if (s == 1) {
+        return invalid_argument("urdf: malformed URDF: link '" + child +
+                                "' is its own ancestor (the joints form a cycle)");
+      }
+      if (s == 0) {
+        s = 1;
+        stack.emplace_back(child, 0);
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 Result<urdf::ModelInterfaceSharedPtr> parse(const std::string& xml) {
+  if (const Status st = check_joint_cycles(xml); !st.ok()) return st.error();
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
   CapturingHandler handler;

@@ -67,6 +67,22 @@ TEST(FuzzRegression, UrdfTwoLinkCycleIsRejected) {
       << r.error().message;
 }
 
+TEST(FuzzRegression, UrdfCycleInAFileUrdfdomRejectsIsFoundFirst) {
+  // regressions/urdf/self_loop_leak_on_rejected_file: urdfdom linked l2 to itself, then failed on
+  // the missing link and dropped its half-built model, leaking it. The cycle is now found
+  // before urdfdom runs.
+  auto r = load_urdf(R"(<robot name="r"><link name="a"/><link name="l2"/>
+    <joint name="self" type="revolute"><parent link="l2"/><child link="l2"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+    <joint name="j" type="revolute"><parent link="l2"/><child link="missing"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)",
+                     {});
+  ASSERT_FALSE(r.ok());
+  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("link 'l2' is its own ancestor"), std::string::npos) << r.error().message;
+}
+
 TEST(FuzzRegression, UrdfTreeWithoutCycleStillImports) {
   // The cycle check must not reject a plain chain (the toy robot of urdf/toy.urdf, shortened).
   auto r = load_urdf(R"(<robot name="ok"><link name="a"/><link name="b"/><link name="c"/>
