@@ -155,7 +155,35 @@ Status check_joint_cycles(const std::string& xml) {
   return Status::Ok();
 }
 
+/// tinyxml parses nested elements recursively: 100 000 levels (700 kB) overflowed the stack
+/// (fuzz_urdf). A URDF nests about 4 deep; an upper bound of the depth is counted here without
+/// parsing (a '<' inside a comment or an attribute may count too).
+constexpr int kMaxXmlDepth = 1000;
+
+Status check_nesting(std::string_view xml) {
+  int depth = 0;
+  for (std::size_t i = 0; i + 1 < xml.size(); ++i) {
+    if (xml[i] != '<') continue;
+    const char next = xml[i + 1];
+    if (next == '/') {
+      if (depth > 0) --depth;
+      continue;
+    }
+    if (next == '!' || next == '?') continue;
+    const std::size_t end = xml.find('>', i + 1);
+    if (end == std::string_view::npos) break;
+    i = end;
+    if (xml[end - 1] == '/') continue;  // <empty/>
+    if (++depth > kMaxXmlDepth) {
+      return invalid_argument("urdf: malformed URDF: elements nested more than " + std::to_string(kMaxXmlDepth) +
+                              " deep");
+    }
+  }
+  return Status::Ok();
+}
+
 Result<urdf::ModelInterfaceSharedPtr> parse(const std::string& xml) {
+  if (const Status st = check_nesting(xml); !st.ok()) return st.error();
   if (const Status st = check_joint_cycles(xml); !st.ok()) return st.error();
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
@@ -208,20 +236,34 @@ struct TipSearch {
   int best_depth = -1;
   std::vector<std::string> best;
 
-  void visit(const urdf::Link& link, int moving, int depth) {
-    if (link.child_links.empty()) {
-      if (moving > best_moving || (moving == best_moving && depth > best_depth)) {
-        best_moving = moving;
-        best_depth = depth;
-        best.clear();
+  /// Without recursion: a URDF may hold a chain deeper than the stack (fuzz_urdf: 30 000 links
+  /// in 4 MB overflowed it). Children are visited in the order of a recursive walk.
+  void visit(const urdf::Link& start, int moving0, int depth0) {
+    struct Item {
+      const urdf::Link* link;
+      int moving;
+      int depth;
+    };
+    std::vector<Item> stack = {{&start, moving0, depth0}};
+    while (!stack.empty()) {
+      const Item item = stack.back();
+      stack.pop_back();
+      const urdf::Link& link = *item.link;
+      if (link.child_links.empty()) {
+        if (item.moving > best_moving || (item.moving == best_moving && item.depth > best_depth)) {
+          best_moving = item.moving;
+          best_depth = item.depth;
+          best.clear();
+        }
+        if (item.moving == best_moving && item.depth == best_depth) best.push_back(link.name);
+        continue;
       }
-      if (moving == best_moving && depth == best_depth) best.push_back(link.name);
-      return;
-    }
-    for (const auto& child : link.child_links) {
-      if (!child) continue;
-      const int m = child->parent_joint && is_moving(*child->parent_joint) ? 1 : 0;
-      visit(*child, moving + m, depth + 1);
+      for (auto c = link.child_links.rbegin(); c != link.child_links.rend(); ++c) {
+        const auto& child = *c;
+        if (!child) continue;
+        const int m = child->parent_joint && is_moving(*child->parent_joint) ? 1 : 0;
+        stack.push_back({child.get(), item.moving + m, item.depth + 1});
+      }
     }
   }
 };

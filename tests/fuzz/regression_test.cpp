@@ -83,6 +83,35 @@ TEST(FuzzRegression, UrdfCycleInAFileUrdfdomRejectsIsFoundFirst) {
   EXPECT_NE(r.error().message.find("link 'l2' is its own ancestor"), std::string::npos) << r.error().message;
 }
 
+TEST(FuzzRegression, UrdfDeepNestingIsRejectedBeforeParsing) {
+  // regressions/urdf/nesting_100k_deep: tinyxml's recursive parser overflowed the stack.
+  std::string xml = R"(<robot name="n">)";
+  for (int i = 0; i < 100000; ++i) xml += "<a>";
+  for (int i = 0; i < 100000; ++i) xml += "</a>";
+  xml += "</robot>";
+  auto r = load_urdf(xml, {});
+  ASSERT_FALSE(r.ok());
+  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("nested more than 1000 deep"), std::string::npos) << r.error().message;
+}
+
+TEST(FuzzRegression, UrdfLongChainWithDefaultTipIsAnErrorNotACrash) {
+  // regressions/urdf/chain_30k_links_default_tip: the default-tip search recursed once per link.
+  constexpr int kLinks = 30000;
+  std::string xml = R"(<robot name="deep">)";
+  for (int i = 0; i <= kLinks; ++i) xml += "<link name=\"l" + std::to_string(i) + "\"/>";
+  for (int i = 0; i < kLinks; ++i) {
+    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"continuous\"><parent link=\"l" + std::to_string(i) +
+           "\"/><child link=\"l" + std::to_string(i + 1) + "\"/><axis xyz=\"0 0 1\"/></joint>";
+  }
+  xml += "</robot>";
+  auto r = load_urdf(xml, {});
+  ASSERT_FALSE(r.ok());  // 30 000 joints: more variables than a model may have
+  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument) << r.error().message;
+}
+
 TEST(FuzzRegression, UrdfTreeWithoutCycleStillImports) {
   // The cycle check must not reject a plain chain (the toy robot of urdf/toy.urdf, shortened).
   auto r = load_urdf(R"(<robot name="ok"><link name="a"/><link name="b"/><link name="c"/>
