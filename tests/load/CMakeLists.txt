@@ -15,10 +15,10 @@ slithers_enable_warnings(slithers-load)
 set(SLITHERS_LOAD_SECONDS 120 CACHE STRING "Duration of the LoadTest ctest (s); the issue asks for 120")
 set(SLITHERS_LOAD_CLIENTS 64 CACHE STRING "Concurrent clients of the LoadTest ctest")
 
-# Warm-up: a quarter of the run, at most 15 s.
+# Warm-up: a quarter of the run, at most 60 s (the server's RSS settles within ~30 s at 64 clients).
 math(EXPR _load_warmup "${SLITHERS_LOAD_SECONDS} / 4")
-if(_load_warmup GREATER 15)
-  set(_load_warmup 15)
+if(_load_warmup GREATER 60)
+  set(_load_warmup 60)
 endif()
 math(EXPR _load_timeout "${SLITHERS_LOAD_SECONDS} + 180")
 math(EXPR _load_plans "${SLITHERS_LOAD_CLIENTS} * 4")

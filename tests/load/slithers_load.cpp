@@ -13,8 +13,10 @@
 //  - measured window: [warm-up, duration]. Steps and latencies count when they arrive inside it;
 //    call outcomes count over the whole run (a failure during warm-up is still a failure).
 //  - server memory: VmRSS and VmHWM of /proc/PID/status, sampled every second. "after warm-up" is
-//    the first sample at or after the end of warm-up, "end" the last sample before the duration
-//    ran out, growth = (end - after warm-up) / after warm-up. The trend is the least-squares slope
+//    the median of the first samples at or after the end of warm-up, "end" the median of the last
+//    samples before the duration ran out (10 samples each, or a tenth of the samples after warm-up
+//    if that is fewer; single samples jump with transient buffers), growth = (end - after
+//    warm-up) / after warm-up. The trend is the least-squares slope
 //    of the samples after warm-up (KiB per minute), a leak indicator less noisy than two points.
 //
 // Exit codes: 0 all calls ok and memory within the limit; 1 a call failed (status not allowed by
@@ -497,6 +499,7 @@ struct MemReport {
   std::size_t samples = 0;
   double trend_kib_per_min = 0.0;
   std::size_t trend_samples = 0;
+  std::size_t ends_n = 0;  // samples in the median at each end
 };
 
 /// Least-squares slope of rss_kb over t (KiB/s) for the samples with t >= from.
@@ -636,9 +639,21 @@ int main(int argc, char** argv) {
       mem.sampled = true;
       for (const auto& s : samples) mem.peak_rss_kb = std::max(mem.peak_rss_kb, s.rss_kb);
       mem.hwm_kb = samples.back().hwm_kb;
-      const auto after = std::find_if(samples.begin(), samples.end(), [&](const MemSample& s) { return s.t >= *o.warmup_s; });
-      mem.after_warmup_kb = after != samples.end() ? after->rss_kb : samples.back().rss_kb;
-      mem.end_kb = samples.back().rss_kb;
+      // Single samples jump by a few MiB with transient buffers: both ends are the median of a
+      // short run of samples (10, or a tenth of the window's samples if fewer).
+      std::vector<MemSample> window;
+      for (const auto& smp : samples) {
+        if (smp.t >= *o.warmup_s) window.push_back(smp);
+      }
+      if (window.empty()) window.push_back(samples.back());
+      mem.ends_n = std::clamp<std::size_t>(window.size() / 10, 1, 10);
+      const auto median_rss = [](std::vector<MemSample> v) {
+        std::sort(v.begin(), v.end(), [](const MemSample& a, const MemSample& b) { return a.rss_kb < b.rss_kb; });
+        return v[v.size() / 2].rss_kb;
+      };
+      const auto n = static_cast<std::ptrdiff_t>(mem.ends_n);
+      mem.after_warmup_kb = median_rss({window.begin(), window.begin() + n});
+      mem.end_kb = median_rss({window.end() - n, window.end()});
       mem.trend_kib_per_min = 60.0 * slope(samples, *o.warmup_s, &mem.trend_samples);
       mem.growth_percent = mem.after_warmup_kb > 0 ? 100.0 * static_cast<double>(mem.end_kb - mem.after_warmup_kb) /
                                                          static_cast<double>(mem.after_warmup_kb)
@@ -689,9 +704,9 @@ int main(int argc, char** argv) {
   if (o.server_pid != 0) {
     if (mem.sampled) {
       std::printf("server memory (pid %ld, /proc status every 1 s, %zu samples): peak VmRSS %s MiB, VmHWM %s MiB, "
-                  "after warm-up %s MiB, end %s MiB, growth %+.1f %% (limit %.1f %%)\n",
+                  "after warm-up %s MiB, end %s MiB (medians of %zu samples), growth %+.1f %% (limit %.1f %%)\n",
                   o.server_pid, mem.samples, mib(mem.peak_rss_kb).c_str(), mib(mem.hwm_kb).c_str(),
-                  mib(mem.after_warmup_kb).c_str(), mib(mem.end_kb).c_str(), mem.growth_percent,
+                  mib(mem.after_warmup_kb).c_str(), mib(mem.end_kb).c_str(), mem.ends_n, mem.growth_percent,
                   o.max_rss_growth_percent);
       std::printf("  trend after warm-up: %+.1f KiB/min (least squares over %zu samples)\n", mem.trend_kib_per_min,
                   mem.trend_samples);
