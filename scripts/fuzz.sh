@@ -59,6 +59,7 @@ for t in "${targets[@]}"; do
   dir=$run/$t
   rm -rf "$dir"
   mkdir -p "$dir/corpus" "$dir/artifacts"
+  # Inputs are capped at 128 kB (the large regression inputs are replayed whole below).
   # Seeds: committed ones, the generated ones (make_seeds: built-in models, generators, the
   # shared URDF files) and the regressions.
   for src in "$root/tests/fuzz/seeds/$t" "$bin_dir/seeds/$t" "$root/tests/fuzz/regressions/$t"; do
@@ -66,7 +67,7 @@ for t in "${targets[@]}"; do
   done
   echo "fuzz.sh: $t for ${secs} s on $(ls "$dir/corpus" | wc -l) seeds"
   rc=0
-  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$bin" -max_total_time="$secs" -max_len=131072 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$dir/artifacts/" "$dir/corpus" > "$dir/log" 2>&1 || rc=$?
   done_line=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$dir/log" | tail -1 || true)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log" | tail -1)
