@@ -15,7 +15,7 @@
 //  - server memory: VmRSS and VmHWM of /proc/PID/status, sampled every second. "after warm-up" is
 //    the median of the first samples at or after the end of warm-up, "end" the median of the last
 //    samples before the duration ran out (10 samples each, or a tenth of the samples after warm-up
-//    if that is fewer; single samples jump with transient buffers), growth = (end - after
+//    if that is fewer, but at least 3; single samples jump with transient buffers), growth = (end - after
 //    warm-up) / after warm-up. The trend is the least-squares slope
 //    of the samples after warm-up (KiB per minute), a leak indicator less noisy than two points.
 //
@@ -640,13 +640,13 @@ int main(int argc, char** argv) {
       for (const auto& s : samples) mem.peak_rss_kb = std::max(mem.peak_rss_kb, s.rss_kb);
       mem.hwm_kb = samples.back().hwm_kb;
       // Single samples jump by a few MiB with transient buffers: both ends are the median of a
-      // short run of samples (10, or a tenth of the window's samples if fewer).
+      // short run of samples (10, or a tenth of the window's samples if fewer, at least 3).
       std::vector<MemSample> window;
       for (const auto& smp : samples) {
         if (smp.t >= *o.warmup_s) window.push_back(smp);
       }
       if (window.empty()) window.push_back(samples.back());
-      mem.ends_n = std::clamp<std::size_t>(window.size() / 10, 1, 10);
+      mem.ends_n = std::clamp<std::size_t>(window.size() / 10, std::min<std::size_t>(3, window.size()), 10);
       const auto median_rss = [](std::vector<MemSample> v) {
         std::sort(v.begin(), v.end(), [](const MemSample& a, const MemSample& b) { return a.rss_kb < b.rss_kb; });
         return v[v.size() / 2].rss_kb;
