@@ -81,6 +81,11 @@ struct Shared {
   std::unique_ptr<ModelRepository> repo;
   Authorizer auth;  // security.hpp: checked first by every slithers.v1 handler
   std::atomic<bool> draining{false};
+  /// Admission slots (--max-concurrent-plans) held by Plan/Track calls that have not yet decided
+  /// their final status. A call frees its slot before its status can reach the client, so a client
+  /// that calls again at once is never refused by its own finished call.
+  std::atomic<int> slots{0};
+  /// Plan/Track reactors alive (active_calls(), wait_idle(), shutdown).
   std::atomic<int> active{0};
   std::atomic<std::uint64_t> steps_total{0};
   mutable std::mutex mu;
@@ -88,17 +93,26 @@ struct Shared {
   std::set<StoppableCall*> calls;  // guarded by mu
   bool watchdog_stop = false;      // guarded by mu
 
+  /// A slot and an active call, or false at the limit.
   bool try_acquire() {
-    if (active.fetch_add(1) >= config.max_concurrent_plans) {
-      release();
+    if (slots.fetch_add(1) >= config.max_concurrent_plans) {
+      slots.fetch_sub(1);
       return false;
     }
+    active.fetch_add(1);
     return true;
   }
+  void release_slot() { slots.fetch_sub(1); }
+  /// The reactor is gone.
   void release() {
     active.fetch_sub(1);
     std::lock_guard l(mu);
     idle_cv.notify_all();
+  }
+  /// Undoes try_acquire() for a call refused before it got a reactor.
+  void abandon() {
+    release_slot();
+    release();
   }
   void add_call(StoppableCall* c) {
     std::lock_guard l(mu);
@@ -112,6 +126,20 @@ struct Shared {
 };
 
 namespace {
+
+/// The admission slot of one call, freed once: when the call decides its final status, or at the
+/// latest in OnDone.
+class Slot {
+ public:
+  explicit Slot(Shared& shared) : shared_(shared) {}
+  void release() {
+    if (!released_.exchange(true)) shared_.release_slot();
+  }
+
+ private:
+  Shared& shared_;
+  std::atomic<bool> released_{false};
+};
 
 grpc::Status unavailable_draining() {
   return {grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry on another replica"};
@@ -155,6 +183,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
   void OnDone() override {
     if (thread_.joinable()) thread_.join();
     shared_.remove_call(this);
+    slot_.release();
     shared_.release();
     log_done();
     delete this;
@@ -279,8 +308,14 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
         space_cv_.notify_all();
         StartWrite(&response_, options);
         break;
-      case Act::kWriteAndFinish: StartWriteAndFinish(&summary_msg_, grpc::WriteOptions(), status); break;
-      case Act::kFinish: Finish(status); break;
+      case Act::kWriteAndFinish:
+        slot_.release();
+        StartWriteAndFinish(&summary_msg_, grpc::WriteOptions(), status);
+        break;
+      case Act::kFinish:
+        slot_.release();
+        Finish(status);
+        break;
     }
   }
 
@@ -298,6 +333,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
   }
 
   Shared& shared_;
+  Slot slot_{shared_};
   grpc::CallbackServerContext* ctx_;
   PlanJob job_;
   optim::StepPlanner planner_;
@@ -387,6 +423,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
 
   void OnDone() override {
     shared_.remove_call(this);
+    slot_.release();
     shared_.release();
     const double ms = ms_since(t0_);
     spdlog::info("Track peer={} robot={} id={} steps={} duration_ms={:.1f} position_rmse_m={:.3g} status={}", peer_,
@@ -465,10 +502,12 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
 
   void finish(grpc::Status status) {
     final_ = status;
+    slot_.release();
     Finish(std::move(status));
   }
 
   Shared& shared_;
+  Slot slot_{shared_};
   grpc::CallbackServerContext* ctx_;
   Clock::time_point t0_;
   std::string peer_;
@@ -581,12 +620,12 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     }
     auto job = prepare_plan(*shared_.repo, shared_.config.max_path_length, *req);
     if (!job) {
-      shared_.release();
+      shared_.abandon();
       return refuse(to_grpc_status(job.error()));
     }
     auto planner = optim::StepPlanner::create(job->model, job->options, job->start);
     if (!planner) {
-      shared_.release();
+      shared_.abandon();
       return refuse(to_grpc_status(planner.error()));
     }
     return new PlanReactor(shared_, ctx, std::move(job).value(), std::move(planner).value(), t0);

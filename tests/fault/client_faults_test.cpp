@@ -287,13 +287,8 @@ TEST(ServerLimits, BackToBackCallsAtTheLimitAreNotRefused) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(other.load(), 0);
   EXPECT_TRUE(live->server->wait_idle(std::chrono::seconds(20)));
-  if (refused > 0) {
-    // server.cpp releases a call's slot in the reactor's OnDone(), which runs after the client
-    // already has the call's status; see the load/fault report to the lead.
-    GTEST_SKIP() << "blocked on server fix: " << refused.load() << " of " << kClients * kCallsEach
-                 << " back-to-back calls refused with RESOURCE_EXHAUSTED at --max-concurrent-plans " << kClients
-                 << " (the slot of a finished call is released in OnDone, after its status reached the client)";
-  }
+  EXPECT_EQ(refused.load(), 0) << "of " << kClients * kCallsEach << " back-to-back calls at --max-concurrent-plans "
+                                << kClients;
   EXPECT_EQ(ok.load(), kClients * kCallsEach);
 }
 
