@@ -100,13 +100,18 @@ void model_json_seeds() {
 
 /// Kind byte of fuzz_requests.cpp + the message.
 void request(const std::string& name, char kind, const google::protobuf::MessageLite& msg) {
-  write("requests", name, std::string(1, kind) + msg.SerializeAsString());
+  // Appending (not operator+ of two temporaries) also avoids g++ 12's false -Wrestrict at -O3.
+  std::string bytes(1, kind);
+  bytes.append(msg.SerializeAsString());
+  write("requests", name, bytes);
 }
 
 std::string framed(const google::protobuf::MessageLite& msg) {
   const std::string bytes = msg.SerializeAsString();
   const auto n = bytes.size();
-  return std::string{static_cast<char>(n & 0xff), static_cast<char>((n >> 8) & 0xff)} + bytes;
+  std::string out{static_cast<char>(n & 0xff), static_cast<char>((n >> 8) & 0xff)};
+  out.append(bytes);
+  return out;
 }
 
 void request_seeds(const std::vector<fs::path>& urdf_files) {
