@@ -12,7 +12,11 @@
 #      a streamed plan of the paper's sine wave (200 steps at dt = 0.1 s, final error tiny), the
 #      same plan with the ConfigMap model (same result), then a plan in flight while the server
 #      gets SIGTERM (the plan completes within the grace period and the server exits 0)
-#   6. cleans up: unmounts, removes every image and build container it made (not the base images)
+#   6. production settings: the server with TLS (a test CA and certificate made here with openssl)
+#      and a bearer-token file; health, the image's HEALTHCHECK and a plan over TLS with the CA from
+#      SLITHERS_TLS_CA (as the deploy/k8s-tls probes do), a plaintext client refused, a model
+#      delete refused without a token (the model stays) and done with the write token
+#   7. cleans up: unmounts, removes every image and build container it made (not the base images)
 #
 #   deploy/image-e2e.sh            (as root; needs podman, debootstrap, unshare, python3 + PyYAML)
 #
@@ -190,10 +194,14 @@ in_image() {
     exec chroot --userspec="$user" "$mnt" "$@"' sh "$mnt" "$models" "$out" "$uid:$gid" \
     /usr/bin/env -i "${image_env[@]}" HOME=/var/lib/slithers "$@"
 }
-cli() { (in_image /usr/local/bin/slithers "$@"); }
+# Extra environment of the server and of the CLI (phase 6 sets TLS and token variables).
+server_env=()
+cli_env=()
+cli() { (in_image "${cli_env[@]}" /usr/local/bin/slithers "$@"); }
 
 start_server() {  # start_server LOGFILE
-  (in_image SLITHERS_LISTEN="$addr" SLITHERS_REPLICA_ID=image-e2e /usr/local/bin/slithers-server) >"$1" 2>&1 &
+  (in_image SLITHERS_LISTEN="$addr" SLITHERS_REPLICA_ID=image-e2e "${server_env[@]}" /usr/local/bin/slithers-server) \
+    >"$1" 2>&1 &
   server_pid=$!
 
   for _ in $(seq 1 100); do
@@ -334,6 +342,55 @@ if [ "${in_flight:-0}" -ge 1 ]; then
 else
   log "SIGTERM came after the plan had finished (drain not exercised): server exit 0 in $stop_ms ms"
 fi
+
+# ---- 6. TLS and a bearer token, as in production ----------------------------------------------
+# A test CA and a server certificate for 127.0.0.1 and the Service name, made here (none is
+# committed); the files sit in the image's /tmp (= $out), readable by the image's user only.
+phase="tls"
+command -v openssl >/dev/null || fail "openssl not found (scripts/install-deps.sh test)"
+tls="$out/tls"
+mkdir -p "$tls"
+(
+  cd "$tls"
+  umask 077
+  openssl req -x509 -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 2 \
+    -subj /CN=slithers-e2e-ca -keyout ca.key -out ca.crt
+  openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -subj /CN=slithers \
+    -keyout tls.key -out tls.csr
+  printf 'subjectAltName=DNS:slithers,IP:127.0.0.1\nextendedKeyUsage=serverAuth\n' >san.ext
+  openssl x509 -req -in tls.csr -CA ca.crt -CAkey ca.key -set_serial 1 -days 2 -extfile san.ext -out tls.crt
+  printf '%s write\n' "$(openssl rand -hex 24)" >tokens
+) >"$work/openssl.txt" 2>&1 || { cat "$work/openssl.txt" >&2; fail "openssl could not make the test certificates"; }
+chown -R "$uid:$gid" "$tls"
+token="$(cut -d' ' -f1 "$tls/tokens")"
+server_env=(SLITHERS_TLS_CERT=/tmp/tls/tls.crt SLITHERS_TLS_KEY=/tmp/tls/tls.key
+            SLITHERS_AUTH_TOKEN_FILE=/tmp/tls/tokens SLITHERS_AUTH_SCOPE=writes)
+cli_env=(SLITHERS_TLS_CA=/tmp/tls/ca.crt)
+start_server "$work/server-tls.log"
+grep -q 'TLS' "$work/server-tls.log" || fail "the server did not report TLS at start: $(head -n 5 "$work/server-tls.log")"
+log "server with TLS and a token file healthy over TLS: $(tr '\n' ' ' <"$work/health.txt")"
+(in_image SLITHERS_LISTEN="$addr" "${cli_env[@]}" "${hc_cmd[@]}") >"$work/healthcheck-tls.txt" 2>&1 \
+  || fail "the image's HEALTHCHECK with SLITHERS_TLS_CA failed: $(cat "$work/healthcheck-tls.txt")"
+rc=0; (in_image /usr/local/bin/slithers health --server "$addr") >"$work/plaintext.txt" 2>&1 || rc=$?
+[ $rc -eq 3 ] || fail "a plaintext client against the TLS server: exit $rc, expected 3: $(cat "$work/plaintext.txt")"
+log "HEALTHCHECK over TLS: exit 0; a plaintext client: exit 3 ($(head -n1 "$work/plaintext.txt" | cut -c1-80))"
+cli plan --robot husky_ur5e --path sine --dt 0.1 --csv /tmp/sine-tls.csv --server "$addr" >"$work/plan-tls.txt" 2>&1 \
+  || { tail -n 20 "$work/plan-tls.txt" >&2; fail "slithers plan over TLS"; }
+summary="$(check_csv "$out/sine-tls.csv" "$out/sine.csv")" || fail "plan over TLS"
+log "plan sine over TLS: ${summary//$'\n'/; }"
+rc=0; cli robot delete "$site_model" --server "$addr" >"$work/delete-notoken.txt" 2>&1 || rc=$?
+[ $rc -eq 5 ] || fail "robot delete without a token: exit $rc, expected 5: $(cat "$work/delete-notoken.txt")"
+grep -q UNAUTHENTICATED "$work/delete-notoken.txt" || fail "no UNAUTHENTICATED: $(cat "$work/delete-notoken.txt")"
+cli robots --server "$addr" >"$work/robots-tls.txt" 2>&1 || fail "slithers robots over TLS"
+grep -q "$site_model" "$work/robots-tls.txt" || fail "a refused delete removed $site_model"
+[ -f "$models/$site_model.json" ] || fail "a refused delete removed $models/$site_model.json"
+cli_env+=(SLITHERS_TOKEN="$token")
+cli robot delete "$site_model" --server "$addr" >"$work/delete-token.txt" 2>&1 \
+  || fail "robot delete with the write token: $(cat "$work/delete-token.txt")"
+[ ! -f "$models/$site_model.json" ] || fail "robot delete with the token left $models/$site_model.json"
+log "robot delete $site_model: without a token exit 5 (UNAUTHENTICATED, model kept); with the write token done"
+stop_server
+log "SIGTERM (TLS server): exit 0 in $stop_ms ms"
 
 phase="done"
 log "PASS in $(( $(date +%s) - t0 )) s (build ${build_s} s)"
