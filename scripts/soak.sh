@@ -48,6 +48,6 @@ json_args=()
 [[ -n "$json" ]] && json_args=(--json "$json")
 echo "soak.sh: $clients clients for $duration s (warm-up $warmup s) on $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 exec bash "$root/tests/load/run_load.sh" --server "$server_bin" --load "$load_bin" \
-  --max-concurrent-plans $(( clients * 4 )) -- \
+  --max-concurrent-plans "$clients" -- \
   --clients "$clients" --duration "$duration" --warmup "$warmup" \
   --max-rss-growth-percent "$growth" --progress 60 "${json_args[@]}" "$@"

@@ -21,7 +21,9 @@ if(_load_warmup GREATER 60)
   set(_load_warmup 60)
 endif()
 math(EXPR _load_timeout "${SLITHERS_LOAD_SECONDS} + 180")
-math(EXPR _load_plans "${SLITHERS_LOAD_CLIENTS} * 4")
+# Exactly one slot per client: back-to-back calls at the limit must never be refused (a call frees
+# its slot before its status reaches the client), so any RESOURCE_EXHAUSTED fails the test.
+set(_load_plans ${SLITHERS_LOAD_CLIENTS})
 
 add_test(NAME LoadTest
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_load.sh
