@@ -1,4 +1,5 @@
 #include "process.hpp"
+#include "subprocess.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -18,39 +19,9 @@ namespace slithers::testing {
 
 namespace {
 
-std::string slurp(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int decode_status(int status) {
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
-}
-
-/// fork + exec with stdout/stderr redirected to files; returns the pid.
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file, const std::string& err_file) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    const int in = ::open("/dev/null", O_RDONLY);
-    const int out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || out < 0 || err < 0) ::_exit(126);
-    ::dup2(in, 0);
-    ::dup2(out, 1);
-    ::dup2(err, 2);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  return pid;
-}
+using slithers::testing::subprocess::decode_status;
+using slithers::testing::subprocess::slurp;
+using slithers::testing::subprocess::spawn;
 
 }  // namespace
 

@@ -19,6 +19,17 @@ server::ParsedConfig parse(std::vector<std::string> args) {
   return server::parse_config(static_cast<int>(argv.size()), argv.data());
 }
 
+using TrackStream = grpc::ClientReaderWriter<v1::TrackRequest, v1::TrackResponse>;
+
+/// A Track session on husky_ur5e with its TrackStart sent; null if the write failed.
+std::unique_ptr<TrackStream> open_track(LiveServer& live, grpc::ClientContext& ctx) {
+  auto stream = live.stub->Track(&ctx);
+  v1::TrackRequest start;
+  start.mutable_start()->set_robot_name("husky_ur5e");
+  if (!stream->Write(start)) return nullptr;
+  return stream;
+}
+
 TEST(ServerLimits, DefaultsAreValidAndFinite) {
   const auto p = parse({});
   ASSERT_FALSE(p.exit) << p.message;
@@ -90,10 +101,8 @@ TEST(ServerLimits, IdleTrackSessionPastTheCeilingIsEndedAndFreesItsSlot) {
   ASSERT_NE(live, nullptr);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  auto stream = live->stub->Track(&ctx);
-  v1::TrackRequest start;
-  start.mutable_start()->set_robot_name("husky_ur5e");
-  ASSERT_TRUE(stream->Write(start));
+  auto stream = open_track(*live, ctx);
+  ASSERT_NE(stream, nullptr);
   // Send nothing more: the server ends the session at its ceiling, long before our deadline.
   v1::TrackResponse resp;
   EXPECT_FALSE(stream->Read(&resp));
@@ -113,10 +122,8 @@ TEST(ServerLimits, TrackGoalAfterTheCeilingGetsDeadlineExceededNamingTheFlag) {
   ASSERT_NE(live, nullptr);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  auto stream = live->stub->Track(&ctx);
-  v1::TrackRequest start;
-  start.mutable_start()->set_robot_name("husky_ur5e");
-  ASSERT_TRUE(stream->Write(start));
+  auto stream = open_track(*live, ctx);
+  ASSERT_NE(stream, nullptr);
   // Goals keep the session busy past its ceiling; the first one read after it is refused.
   grpc::Status status;
   for (int i = 0; i < 100'000; ++i) {
