@@ -20,7 +20,7 @@ Main names: :class:`Client`, :class:`PlanResult`, :class:`PlanStream`, :class:`T
 from .errors import (Aborted, AlreadyExists, Cancelled, DataLoss, DeadlineExceeded, Error, FailedPrecondition,
                      Internal, InvalidArgument, NotFound, OutOfRange, PermissionDenied, ResourceExhausted,
                      Unauthenticated, Unavailable, Unimplemented, Unknown, error_class)
-from .results import (STATUS_NAMES, MetricsWindow, PlanResult, Step, Summary, VariableStats, trajectory_columns,
+from .results import (LIMIT_KIND_NAMES, STATUS_NAMES, ActiveBound, MetricsWindow, StateExcess, PlanResult, Step, Summary, VariableStats, trajectory_columns,
                       trajectory_csv)
 from .paths import GENERATORS, PATH_CSV_HEADER, read_path_csv
 from .client import Client, PlanStream, PutResult, RobotInfo, State, TrackSession
@@ -29,7 +29,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Client", "PlanStream", "TrackSession", "PutResult", "RobotInfo", "State",
-    "PlanResult", "Step", "Summary", "MetricsWindow", "VariableStats", "STATUS_NAMES",
+    "PlanResult", "Step", "ActiveBound", "StateExcess", "LIMIT_KIND_NAMES", "Summary", "MetricsWindow", "VariableStats", "STATUS_NAMES",
     "trajectory_columns", "trajectory_csv", "read_path_csv", "GENERATORS", "PATH_CSV_HEADER",
     "Error", "Cancelled", "Unknown", "InvalidArgument", "DeadlineExceeded", "NotFound", "AlreadyExists",
     "PermissionDenied", "ResourceExhausted", "FailedPrecondition", "Aborted", "OutOfRange", "Unimplemented",

@@ -8,6 +8,7 @@ same bytes, these functions repeat Eigen's operations in the same order on IEEE 
 - ``squaredNorm`` of the coefficients (x, y, z, w) is reduced with SSE2 packets of two:
   ``(x*x + z*z) + (y*y + w*w)``;
 - ``normalized()`` divides each coefficient by ``sqrt(squaredNorm)``;
+- ``trace()`` of a 3x3 (an unrolled scalar reduction, halves first) is ``m00 + (m11 + m22)``;
 - ``toRotationMatrix()`` and the matrix -> quaternion conversion (Shoemake) are
   Eigen/src/Geometry/Quaternion.h's formulas, term by term.
 
@@ -65,7 +66,7 @@ def to_rotation_matrix(q: Quat) -> Mat3:
 
 def from_rotation_matrix(m: Mat3) -> Quat:
     """Eigen's ``Quaterniond(const Matrix3d&)`` (Shoemake's algorithm), not normalised."""
-    t = (m[0][0] + m[1][1]) + m[2][2]
+    t = m[0][0] + (m[1][1] + m[2][2])  # trace(): Eigen's unrolled reduction splits 3 as 1 + 2
     if t > 0.0:
         t = math.sqrt(t + 1.0)
         w = 0.5 * t

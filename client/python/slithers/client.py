@@ -324,7 +324,8 @@ class TrackSession:
             t: goal time (s), strictly increasing within the session.
             pose: world_T_goal ``[x, y, z, qw, qx, qy, qz]``.
             measured: the robot's measured state (closed loop); the step starts from it instead of
-                the previous step's planned state.
+                the previous step's planned state. Values outside the bounds are accepted (noise)
+                and reported in the step's ``start_outside_bounds``.
             dt: duration of this step (s); default ``t`` minus the previous goal's ``t`` (first
                 goal: the session's ``dt`` option).
 
@@ -652,15 +653,18 @@ class Client:
                 CSV file name (``t,x,y,z,qw,qx,qy,qz``), or ``(t, poses)`` with ``t`` of shape (N,)
                 (s, strictly increasing) and ``poses`` of shape (N, 7), rows world_T_goal
                 ``[x, y, z, qw, qx, qy, qz]``.
-            dt: step duration (s); for a generated path also its sampling. Default 0.1 s.
+            dt: step duration (s); for a generated path also its sampling (default 0.1 s); for an
+                explicit path the first step's (default: the path's own spacing t[1] - t[0]).
             start: state before the first step (:class:`State`, ``{"u": ..., "base_pose": ...}`` or
-                just ``u``); default at rest at the world origin.
+                just ``u``); default at rest at the world origin. A start outside the bounds is
+                planned back inside and reported in ``Step.start_outside_bounds``.
             duration, path_a, path_b: length (s, default 20) and shape parameters (m) of a generated
                 path.
             lambda_e: pose-error weights, 1 or 6 values ``[rx, ry, rz, x, y, z]`` (default 25).
             lambda_v, lambda_p, posture: motion weights, posture weights and home posture: 1 value or
-                one per variable (defaults: the core planner's).
-            lambda_j: jerk weight (default 0.001).
+                one per variable (defaults: the core planner's; posture: the model's home_posture,
+                else the start's joint positions).
+            lambda_j: jerk weight (>= 0; default the server's).
             error_model: ``"geodesic"`` (default) or ``"paper"``.
             algorithm: ``"newton"`` (default), ``"slsqp"``, ``"lbfgs"``, ``"mma"``, ``"ccsaq"``.
             tolerance: pose error at which a step has converged (default 1e-9).

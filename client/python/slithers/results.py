@@ -17,8 +17,8 @@ import numpy as np
 from . import _eigen
 from .v1 import planner_pb2 as pb
 
-__all__ = ["Step", "VariableStats", "MetricsWindow", "Summary", "PlanResult", "trajectory_columns",
-           "trajectory_csv", "STATUS_NAMES"]
+__all__ = ["Step", "ActiveBound", "StateExcess", "VariableStats", "MetricsWindow", "Summary", "PlanResult",
+           "trajectory_columns", "trajectory_csv", "STATUS_NAMES", "LIMIT_KIND_NAMES"]
 
 #: Step status names, as in the trajectory CSV and core's ``to_string(StepStatus)``.
 STATUS_NAMES = {
@@ -29,12 +29,42 @@ STATUS_NAMES = {
 }
 
 
+#: Limit kinds (``slithers.v1.LimitKind``), as core's ``to_string(LimitKind)`` names them.
+LIMIT_KIND_NAMES = {
+    pb.LIMIT_KIND_POSITION: "position",
+    pb.LIMIT_KIND_VELOCITY: "velocity",
+    pb.LIMIT_KIND_ACCELERATION: "acceleration",
+}
+
+
 def _pose(p: "pb.Pose") -> np.ndarray:
     return np.array([p.position.x, p.position.y, p.position.z,
                      p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z], dtype=float)
 
 
 @dataclass(frozen=True)
+class ActiveBound:
+    """A variable at a side of a step's box (``slithers.v1.ActiveBound``): ``variable`` is its index
+    in the model's variables, ``kind`` ``"position"``, ``"velocity"`` or ``"acceleration"`` (the
+    limit that made the box side), ``upper`` which side."""
+
+    variable: int
+    kind: str
+    upper: bool
+
+
+@dataclass(frozen=True)
+class StateExcess:
+    """A variable of a step's start (or measured) state outside its bounds
+    (``slithers.v1.StateExcess``): ``kind`` ``"position"`` (joints) or ``"velocity"`` (base
+    variables); ``amount`` > 0 above the upper bound, < 0 below the lower (variable units)."""
+
+    variable: int
+    kind: str
+    amount: float
+
+
+@dataclass(frozen=True, eq=False)
 class Step:
     """The solution of one step: the desired state after it (``slithers.v1.StepResult``).
 
@@ -48,6 +78,10 @@ class Step:
         iterations: solver iterations of the step.
         status: ``"converged"``, ``"best_effort"``, ``"max_iterations"`` or ``"failed"``.
         solve_time_us: server wall time of the step's solve (microseconds).
+        active_bounds: the variables at a side of the step's box (:class:`ActiveBound`), in variable
+            order: why a step did not converge (speed limits show velocity/acceleration bounds).
+        start_outside_bounds: the start/measured state's variables outside their bounds
+            (:class:`StateExcess`); empty when inside.
         message: the received ``slithers.v1.StepResult`` itself (every field, including any added
             to the proto after this package was written).
     """
@@ -63,6 +97,8 @@ class Step:
     iterations: int
     status: str
     solve_time_us: float
+    active_bounds: Tuple[ActiveBound, ...]
+    start_outside_bounds: Tuple[StateExcess, ...]
     message: "pb.StepResult" = field(repr=False, compare=False)
 
     @classmethod
@@ -70,7 +106,12 @@ class Step:
         return cls(step=s.step, t=s.t, u=np.array(s.u, dtype=float), base_pose=_pose(s.base_pose),
                    ee_pose=_pose(s.ee_pose), goal_pose=_pose(s.goal_pose), position_error=s.position_error,
                    rotation_error=s.rotation_error, iterations=s.iterations,
-                   status=STATUS_NAMES.get(s.status, "unknown"), solve_time_us=s.solve_time_us, message=s)
+                   status=STATUS_NAMES.get(s.status, "unknown"), solve_time_us=s.solve_time_us,
+                   active_bounds=tuple(ActiveBound(b.variable, LIMIT_KIND_NAMES.get(b.kind, "unknown"), b.upper)
+                                       for b in s.active_bounds),
+                   start_outside_bounds=tuple(StateExcess(x.variable, LIMIT_KIND_NAMES.get(x.kind, "unknown"),
+                                                          x.amount) for x in s.start_outside_bounds),
+                   message=s)
 
 
 @dataclass(frozen=True)
@@ -126,6 +167,7 @@ class Summary:
     mean_iterations: float
     converged_steps: int
     bound_violations: int
+    steady_unconverged_steps: int
     max_forward_velocity: Optional[float]
     max_forward_acceleration: Optional[float]
     max_forward_jerk: Optional[float]
@@ -154,7 +196,8 @@ class Summary:
                    steady=MetricsWindow.from_proto(s.steady), steady_start=s.steady_start,
                    mean_solve_us=s.mean_solve_us, median_solve_us=s.median_solve_us, p99_solve_us=s.p99_solve_us,
                    mean_iterations=s.mean_iterations, converged_steps=s.converged_steps,
-                   bound_violations=s.bound_violations, wall_time_s=s.wall_time_s, replica_id=s.replica_id,
+                   bound_violations=s.bound_violations, steady_unconverged_steps=s.steady_unconverged_steps,
+                   wall_time_s=s.wall_time_s, replica_id=s.replica_id,
                    message=s, **{name: _opt(s, name) for name in optional})
 
 
@@ -174,15 +217,33 @@ def _pose_fields(p: Sequence[float]) -> List[str]:
     return [_number(float(p[0])), _number(float(p[1])), _number(float(p[2]))] + [_number(c) for c in q]
 
 
-# The columns, in order, after the leading `step,t,base_*,<variables>` block. Each entry is a
-# header name and the function that formats that field of a StepResult message. Columns that the
-# C++ writer appends after `status` go at the end of this list.
-_TRAILING: List[Tuple[str, Callable[["pb.StepResult"], str]]] = [
-    ("pos_err_m", lambda s: _number(s.position_error)),
-    ("rot_err_rad", lambda s: _number(s.rotation_error)),
-    ("solve_time_us", lambda s: _number(s.solve_time_us)),
-    ("iterations", lambda s: str(s.iterations)),
-    ("status", lambda s: STATUS_NAMES.get(s.status, "unknown")),
+def _variable_name(names: Sequence[str], i: int) -> str:
+    return names[i] if 0 <= i < len(names) else f"u{i}"
+
+
+def _active_bounds_cell(s: "pb.StepResult", names: Sequence[str]) -> str:
+    """core ``format_active_bounds``: ``<variable>:<kind>:<lower|upper>`` joined by ';'."""
+    return ";".join(f"{_variable_name(names, b.variable)}:{LIMIT_KIND_NAMES.get(b.kind, 'unknown')}:"
+                    f"{'upper' if b.upper else 'lower'}" for b in s.active_bounds)
+
+
+def _start_outside_cell(s: "pb.StepResult", names: Sequence[str]) -> str:
+    """core ``format_state_excess``: ``<variable>:<kind>:<amount>`` joined by ';'."""
+    return ";".join(f"{_variable_name(names, x.variable)}:{LIMIT_KIND_NAMES.get(x.kind, 'unknown')}:"
+                    f"{_number(x.amount)}" for x in s.start_outside_bounds)
+
+
+# The columns, in order, after the leading `step,t,base_*,<variables>,ee_*,goal_*` block: each a
+# header name and the function that formats that field of a StepResult message (given the model's
+# variable names). A column the C++ writer (core/src/trajectory_csv.cpp) appends goes at the end.
+_TRAILING: List[Tuple[str, Callable[["pb.StepResult", Sequence[str]], str]]] = [
+    ("pos_err_m", lambda s, names: _number(s.position_error)),
+    ("rot_err_rad", lambda s, names: _number(s.rotation_error)),
+    ("solve_time_us", lambda s, names: _number(s.solve_time_us)),
+    ("iterations", lambda s, names: str(s.iterations)),
+    ("status", lambda s, names: STATUS_NAMES.get(s.status, "unknown")),
+    ("active_bounds", _active_bounds_cell),
+    ("start_outside", _start_outside_cell),
 ]
 
 
@@ -193,13 +254,13 @@ def trajectory_columns(variable_names: Sequence[str]) -> List[str]:
     return cols + [name for name, _ in _TRAILING]
 
 
-def _row(s: "pb.StepResult") -> str:
+def _row(s: "pb.StepResult", names: Sequence[str]) -> str:
     fields = [str(s.step), _number(s.t)]
     fields += _pose_fields(_pose(s.base_pose))
     fields += [_number(u) for u in s.u]
     fields += _pose_fields(_pose(s.ee_pose))
     fields += _pose_fields(_pose(s.goal_pose))
-    fields += [fmt(s) for _, fmt in _TRAILING]
+    fields += [fmt(s, names) for _, fmt in _TRAILING]
     return ",".join(fields) + "\n"
 
 
@@ -207,7 +268,7 @@ def trajectory_csv(variable_names: Sequence[str], steps: Iterable[Union[Step, "p
     """The trajectory CSV text of these steps, byte for byte what ``slithers plan --csv`` writes."""
     out = [",".join(trajectory_columns(variable_names)) + "\n"]
     for s in steps:
-        out.append(_row(s.message if isinstance(s, Step) else s))
+        out.append(_row(s.message if isinstance(s, Step) else s, variable_names))
     return "".join(out)
 
 
@@ -261,7 +322,7 @@ class PlanResult:
     def to_csv(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Writes the trajectory CSV, exactly as ``slithers plan --csv`` does: header
         ``step,t,base_x..base_qz,<one column per variable>,ee_x..ee_qz,goal_x..goal_qz,pos_err_m,
-        rot_err_rad,solve_time_us,iterations,status``, numbers with 17 significant digits,
+        rot_err_rad,solve_time_us,iterations,status,active_bounds,start_outside``, numbers with 17 significant digits,
         quaternions with w >= 0."""
         with open(path, "w", encoding="utf-8", newline="") as f:
             f.write(self.csv())

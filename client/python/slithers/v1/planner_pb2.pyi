@@ -21,11 +21,25 @@ ERROR_MODEL_UNSPECIFIED: ErrorModel
 JOINT_TYPE_PRISMATIC: JointType
 JOINT_TYPE_REVOLUTE: JointType
 JOINT_TYPE_UNSPECIFIED: JointType
+LIMIT_KIND_ACCELERATION: LimitKind
+LIMIT_KIND_POSITION: LimitKind
+LIMIT_KIND_UNSPECIFIED: LimitKind
+LIMIT_KIND_VELOCITY: LimitKind
 STEP_STATUS_BEST_EFFORT: StepStatus
 STEP_STATUS_CONVERGED: StepStatus
 STEP_STATUS_FAILED: StepStatus
 STEP_STATUS_MAX_ITERATIONS: StepStatus
 STEP_STATUS_UNSPECIFIED: StepStatus
+
+class ActiveBound(_message.Message):
+    __slots__ = ["kind", "upper", "variable"]
+    KIND_FIELD_NUMBER: _ClassVar[int]
+    UPPER_FIELD_NUMBER: _ClassVar[int]
+    VARIABLE_FIELD_NUMBER: _ClassVar[int]
+    kind: LimitKind
+    upper: bool
+    variable: int
+    def __init__(self, variable: _Optional[int] = ..., kind: _Optional[_Union[LimitKind, str]] = ..., upper: bool = ...) -> None: ...
 
 class DeleteRobotRequest(_message.Message):
     __slots__ = ["name"]
@@ -228,20 +242,22 @@ class RobotInfo(_message.Message):
     def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., base_kind: _Optional[_Union[BaseKind, str]] = ..., num_variables: _Optional[int] = ..., num_joints: _Optional[int] = ..., builtin: bool = ...) -> None: ...
 
 class RobotModel(_message.Message):
-    __slots__ = ["base_kind", "description", "home", "joints", "name", "variables"]
+    __slots__ = ["base_kind", "description", "home", "home_posture", "joints", "name", "variables"]
     BASE_KIND_FIELD_NUMBER: _ClassVar[int]
     DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
     HOME_FIELD_NUMBER: _ClassVar[int]
+    HOME_POSTURE_FIELD_NUMBER: _ClassVar[int]
     JOINTS_FIELD_NUMBER: _ClassVar[int]
     NAME_FIELD_NUMBER: _ClassVar[int]
     VARIABLES_FIELD_NUMBER: _ClassVar[int]
     base_kind: BaseKind
     description: str
     home: Pose
+    home_posture: _containers.RepeatedScalarFieldContainer[float]
     joints: _containers.RepeatedCompositeFieldContainer[Joint]
     name: str
     variables: _containers.RepeatedCompositeFieldContainer[Variable]
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., base_kind: _Optional[_Union[BaseKind, str]] = ..., variables: _Optional[_Iterable[_Union[Variable, _Mapping]]] = ..., joints: _Optional[_Iterable[_Union[Joint, _Mapping]]] = ..., home: _Optional[_Union[Pose, _Mapping]] = ...) -> None: ...
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., base_kind: _Optional[_Union[BaseKind, str]] = ..., variables: _Optional[_Iterable[_Union[Variable, _Mapping]]] = ..., joints: _Optional[_Iterable[_Union[Joint, _Mapping]]] = ..., home: _Optional[_Union[Pose, _Mapping]] = ..., home_posture: _Optional[_Iterable[float]] = ...) -> None: ...
 
 class ScrewAxis(_message.Message):
     __slots__ = ["omega", "v"]
@@ -259,6 +275,16 @@ class State(_message.Message):
     u: _containers.RepeatedScalarFieldContainer[float]
     def __init__(self, base_pose: _Optional[_Union[Pose, _Mapping]] = ..., u: _Optional[_Iterable[float]] = ...) -> None: ...
 
+class StateExcess(_message.Message):
+    __slots__ = ["amount", "kind", "variable"]
+    AMOUNT_FIELD_NUMBER: _ClassVar[int]
+    KIND_FIELD_NUMBER: _ClassVar[int]
+    VARIABLE_FIELD_NUMBER: _ClassVar[int]
+    amount: float
+    kind: LimitKind
+    variable: int
+    def __init__(self, variable: _Optional[int] = ..., kind: _Optional[_Union[LimitKind, str]] = ..., amount: _Optional[float] = ...) -> None: ...
+
 class StepBatch(_message.Message):
     __slots__ = ["steps"]
     STEPS_FIELD_NUMBER: _ClassVar[int]
@@ -266,7 +292,8 @@ class StepBatch(_message.Message):
     def __init__(self, steps: _Optional[_Iterable[_Union[StepResult, _Mapping]]] = ...) -> None: ...
 
 class StepResult(_message.Message):
-    __slots__ = ["base_pose", "ee_pose", "goal_pose", "iterations", "position_error", "rotation_error", "solve_time_us", "status", "step", "t", "u"]
+    __slots__ = ["active_bounds", "base_pose", "ee_pose", "goal_pose", "iterations", "position_error", "rotation_error", "solve_time_us", "start_outside_bounds", "status", "step", "t", "u"]
+    ACTIVE_BOUNDS_FIELD_NUMBER: _ClassVar[int]
     BASE_POSE_FIELD_NUMBER: _ClassVar[int]
     EE_POSE_FIELD_NUMBER: _ClassVar[int]
     GOAL_POSE_FIELD_NUMBER: _ClassVar[int]
@@ -274,10 +301,12 @@ class StepResult(_message.Message):
     POSITION_ERROR_FIELD_NUMBER: _ClassVar[int]
     ROTATION_ERROR_FIELD_NUMBER: _ClassVar[int]
     SOLVE_TIME_US_FIELD_NUMBER: _ClassVar[int]
+    START_OUTSIDE_BOUNDS_FIELD_NUMBER: _ClassVar[int]
     STATUS_FIELD_NUMBER: _ClassVar[int]
     STEP_FIELD_NUMBER: _ClassVar[int]
     T_FIELD_NUMBER: _ClassVar[int]
     U_FIELD_NUMBER: _ClassVar[int]
+    active_bounds: _containers.RepeatedCompositeFieldContainer[ActiveBound]
     base_pose: Pose
     ee_pose: Pose
     goal_pose: Pose
@@ -285,14 +314,15 @@ class StepResult(_message.Message):
     position_error: float
     rotation_error: float
     solve_time_us: float
+    start_outside_bounds: _containers.RepeatedCompositeFieldContainer[StateExcess]
     status: StepStatus
     step: int
     t: float
     u: _containers.RepeatedScalarFieldContainer[float]
-    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ...) -> None: ...
+    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ...) -> None: ...
 
 class Summary(_message.Message):
-    __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steps_solved", "wall_time_s", "whole"]
+    __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steady_unconverged_steps", "steps_solved", "wall_time_s", "whole"]
     BOUND_VIOLATIONS_FIELD_NUMBER: _ClassVar[int]
     CONVERGED_STEPS_FIELD_NUMBER: _ClassVar[int]
     MAX_ANGULAR_ACCELERATION_FIELD_NUMBER: _ClassVar[int]
@@ -316,6 +346,7 @@ class Summary(_message.Message):
     STEADY_MAX_BASE_JERK_FIELD_NUMBER: _ClassVar[int]
     STEADY_MAX_JOINT_JERK_FIELD_NUMBER: _ClassVar[int]
     STEADY_START_FIELD_NUMBER: _ClassVar[int]
+    STEADY_UNCONVERGED_STEPS_FIELD_NUMBER: _ClassVar[int]
     STEPS_SOLVED_FIELD_NUMBER: _ClassVar[int]
     WALL_TIME_S_FIELD_NUMBER: _ClassVar[int]
     WHOLE_FIELD_NUMBER: _ClassVar[int]
@@ -342,10 +373,11 @@ class Summary(_message.Message):
     steady_max_base_jerk: float
     steady_max_joint_jerk: float
     steady_start: float
+    steady_unconverged_steps: int
     steps_solved: int
     wall_time_s: float
     whole: MetricsWindow
-    def __init__(self, steps_solved: _Optional[int] = ..., whole: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady_start: _Optional[float] = ..., mean_solve_us: _Optional[float] = ..., median_solve_us: _Optional[float] = ..., p99_solve_us: _Optional[float] = ..., mean_iterations: _Optional[float] = ..., converged_steps: _Optional[int] = ..., bound_violations: _Optional[int] = ..., max_forward_velocity: _Optional[float] = ..., max_forward_acceleration: _Optional[float] = ..., max_forward_jerk: _Optional[float] = ..., max_translation_velocity: _Optional[float] = ..., max_translation_acceleration: _Optional[float] = ..., max_translation_jerk: _Optional[float] = ..., max_angular_velocity: _Optional[float] = ..., max_angular_acceleration: _Optional[float] = ..., max_angular_jerk: _Optional[float] = ..., max_joint_velocity: _Optional[float] = ..., max_joint_acceleration: _Optional[float] = ..., max_joint_jerk: _Optional[float] = ..., steady_max_joint_jerk: _Optional[float] = ..., steady_max_base_jerk: _Optional[float] = ..., wall_time_s: _Optional[float] = ..., replica_id: _Optional[str] = ...) -> None: ...
+    def __init__(self, steps_solved: _Optional[int] = ..., whole: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady_start: _Optional[float] = ..., mean_solve_us: _Optional[float] = ..., median_solve_us: _Optional[float] = ..., p99_solve_us: _Optional[float] = ..., mean_iterations: _Optional[float] = ..., converged_steps: _Optional[int] = ..., bound_violations: _Optional[int] = ..., max_forward_velocity: _Optional[float] = ..., max_forward_acceleration: _Optional[float] = ..., max_forward_jerk: _Optional[float] = ..., max_translation_velocity: _Optional[float] = ..., max_translation_acceleration: _Optional[float] = ..., max_translation_jerk: _Optional[float] = ..., max_angular_velocity: _Optional[float] = ..., max_angular_acceleration: _Optional[float] = ..., max_angular_jerk: _Optional[float] = ..., max_joint_velocity: _Optional[float] = ..., max_joint_acceleration: _Optional[float] = ..., max_joint_jerk: _Optional[float] = ..., steady_max_joint_jerk: _Optional[float] = ..., steady_max_base_jerk: _Optional[float] = ..., wall_time_s: _Optional[float] = ..., replica_id: _Optional[str] = ..., steady_unconverged_steps: _Optional[int] = ...) -> None: ...
 
 class TimedPose(_message.Message):
     __slots__ = ["pose", "t"]
@@ -462,4 +494,7 @@ class Algorithm(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = []
 
 class StepStatus(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = []
+
+class LimitKind(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = []

@@ -12,8 +12,9 @@ class PlannerServiceStub(object):
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
     FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE (shutting down),
-    INTERNAL (a broken invariant; a server bug).
+    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
+    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
+    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
     """
 
     def __init__(self, channel):
@@ -61,8 +62,9 @@ class PlannerServiceServicer(object):
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
     FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE (shutting down),
-    INTERNAL (a broken invariant; a server bug).
+    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
+    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
+    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
     """
 
     def ListRobots(self, request, context):
@@ -155,8 +157,9 @@ class PlannerService(object):
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
     FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE (shutting down),
-    INTERNAL (a broken invariant; a server bug).
+    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
+    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
+    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
     """
 
     @staticmethod
