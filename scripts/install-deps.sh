@@ -18,6 +18,9 @@ runtime=(libnlopt-cxx0 libspdlog1.10 libfmt9 libgrpc++1.51 libgrpc29 libprotobuf
 container=(podman debootstrap buildah fuse-overlayfs uidmap)
 browser=(chromium)
 fuzz=(clang libclang-rt-14-dev)
+# The Python client package (client/python) and its pytest tests (tests/python).
+test+=(python3-grpcio python3-protobuf python3-numpy python3-pytest python3-matplotlib python3-venv
+       python3-pip python3-setuptools python3-wheel)
 
 want=()
 [ $# -eq 0 ] && set -- build test
