@@ -42,9 +42,11 @@ def main() -> None:
     fig, (ax_err, ax_base, ax_q) = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     ax_err.plot(r.t, r.position_error * 1e3, label="position error (mm)")
     ax_err.set_ylabel("mm")
+    ax_err.set_yscale("symlog", linthresh=1e-6)  # the start transient is ~10^8 times the steady error
     ax_rot = ax_err.twinx()
     ax_rot.plot(r.t, r.rotation_error, color="tab:red", label="rotation error (rad)")
     ax_rot.set_ylabel("rad")
+    ax_rot.set_yscale("symlog", linthresh=1e-9)
     ax_err.set_title(f"{args.robot}, sine path: tracking error")
     ax_err.legend(loc="upper left")
     ax_rot.legend(loc="upper right")

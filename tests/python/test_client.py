@@ -297,7 +297,7 @@ def test_errors_unavailable(start_server) -> None:
         with pytest.raises(slithers.Unavailable):
             c.robots()
         with pytest.raises(slithers.Unavailable):
-            c.plan(json.loads(json.dumps(MINIMAL_FIXED)), "sine")
+            c.plan(dict(MINIMAL_FIXED), "sine")
 
 
 def test_error_classes() -> None:

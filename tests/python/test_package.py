@@ -7,8 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from conftest import SOURCE_DIR
 
 PACKAGE_DIR = SOURCE_DIR / "client" / "python"
