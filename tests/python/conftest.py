@@ -108,7 +108,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 
 @pytest.fixture
 def client(server: Server) -> Iterator[slithers.Client]:
-    with slithers.Client(server.target, timeout=60.0) as c:
+    with slithers.Client(server.target, timeout=60.0, plan_timeout=300.0) as c:
         yield c
 
 
