@@ -96,6 +96,81 @@ TEST(FuzzRegression, UrdfDeepNestingIsRejectedBeforeParsing) {
   EXPECT_NE(r.error().message.find("nested more than 1000 deep"), std::string::npos) << r.error().message;
 }
 
+/// `<robot name="n">` + `open` x n + `close` x n + `</robot>`, after `prolog`.
+std::string nested(const std::string& prolog, const std::string& open, const std::string& close, int n) {
+  std::string xml = prolog + R"(<robot name="n">)";
+  for (int i = 0; i < n; ++i) xml += open;
+  for (int i = 0; i < n; ++i) xml += close;
+  xml += "</robot>";
+  return xml;
+}
+
+::testing::AssertionResult rejected_as_too_deep(const std::string& xml) {
+  auto r = load_urdf(xml, {});
+  if (r.ok()) return ::testing::AssertionFailure() << "accepted";
+  if (r.error().code != Code::kInvalidArgument ||
+      r.error().message.find("nested more than 1000 deep") == std::string::npos) {
+    return ::testing::AssertionFailure() << "code " << static_cast<int>(r.error().code) << ": " << r.error().message;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult not_too_deep(const std::string& xml) {
+  auto r = load_urdf(xml, {});
+  if (!r.ok() && r.error().message.find("nested more than") != std::string::npos) {
+    return ::testing::AssertionFailure() << r.error().message;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(FuzzRegression, UrdfNestingWithTagEndsInsideAttributeValuesIsRejected) {
+  // Issue 15: `<a x="/>">` 50 000 deep passed the old count (it read the '/>' inside the value as
+  // an empty tag) and tinyxml overflowed a gRPC thread's stack. 20 000 survived; these crashed.
+  for (const int n : {50000, 100000, 200000}) {
+    EXPECT_TRUE(rejected_as_too_deep(nested("", R"(<a x="/>">)", "</a>", n))) << n << " levels";
+    EXPECT_TRUE(rejected_as_too_deep(nested("", "<a x='/>'>", "</a>", n))) << n << " levels, single quotes";
+  }
+  // End tags inside values close nothing.
+  EXPECT_TRUE(rejected_as_too_deep(nested("", R"(<a x="</a>">)", "</a>", 1001)));
+  EXPECT_TRUE(rejected_as_too_deep(nested("", "<a x = \n'</a></a>' y=\"/>\">", "</a>", 1001)));
+}
+
+TEST(FuzzRegression, UrdfNestingCountsWhatTinyxmlParses) {
+  // Markup in comments and CDATA is text: 999 levels stay within the bound.
+  EXPECT_TRUE(not_too_deep(nested("", "<a><!-- <b><b><b> --><![CDATA[<c><c>]]>", "</a>", 999)));
+  // tinyxml ends <!DOCTYPE ...> and <?pi ...> at the first '>', also inside an internal subset or
+  // a quoted entity value: what follows is parsed as elements, so it is counted.
+  EXPECT_TRUE(rejected_as_too_deep(nested(R"(<!DOCTYPE robot [ <!ENTITY e "x>)", "<a>", "</a>", 1001)));
+  EXPECT_TRUE(rejected_as_too_deep(nested(R"(<?pi x="a>)", "<a>", "</a>", 1001)));
+  // The declaration's quoted values may hold '>'.
+  EXPECT_TRUE(not_too_deep(nested(R"(<?xml version="1.0>" encoding="ISO-8859-1"?>)", "<a>", "</a>", 999)));
+  EXPECT_TRUE(rejected_as_too_deep(nested(R"(<?xml version="1.0>"?>)", "<a>", "</a>", 1001)));
+  // In UTF-8 mode (declaration with encoding UTF-8, or none) a lead byte takes the next bytes with
+  // it: here the closing quote, so that '/>' is inside the value and '>' opens the element.
+  const std::string hidden = "<a x=\"\xC3\"/>\">";
+  EXPECT_TRUE(rejected_as_too_deep(nested(R"(<?xml version="1.0" encoding="UTF-8"?>)", hidden, "</a>", 1001)));
+  EXPECT_TRUE(rejected_as_too_deep(nested("\xEF\xBB\xBF", hidden, "</a>", 1001)));
+  // ... and not in legacy mode, where the same bytes are empty elements.
+  EXPECT_TRUE(not_too_deep(nested(R"(<?xml version="1.0" encoding="ISO-8859-1"?>)", hidden, "</a>", 1001)));
+  // A numeric character reference reaches to the next ';' (tinyxml's GetEntity), across a quote.
+  EXPECT_TRUE(rejected_as_too_deep(nested("", "<a x=\"&#x\"/>x1;\">", "</a>", 1001)));
+  EXPECT_TRUE(rejected_as_too_deep(nested("", "<a x=\"&#\"/>#1;\">", "</a>", 1001)));
+}
+
+TEST(FuzzRegression, UrdfWithANulByteIsRejected) {
+  // tinyxml reads a C string, but its GetChar steps over a whole UTF-8 sequence: after a lead byte
+  // it would step over the NUL into text the depth scan never saw.
+  std::string xml = "<robot name=\"n\"><link name=\"a\"/>\xF0";
+  const std::size_t nul = xml.size();
+  xml += '\0';
+  xml += "<a><a></a></a></robot>";
+  auto r = load_urdf(xml, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, Code::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("NUL byte at offset " + std::to_string(nul)), std::string::npos)
+      << r.error().message;
+}
+
 TEST(FuzzRegression, UrdfLongChainWithDefaultTipIsAnErrorNotACrash) {
   // regressions/urdf/chain_30k_links_default_tip: the default-tip search recursed once per link.
   constexpr int kLinks = 30000;
