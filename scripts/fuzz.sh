@@ -3,8 +3,11 @@
 # on), runs every target for a bounded time on a fresh copy of its seeds, then replays every
 # committed crash input of tests/fuzz/regressions/<target>/.
 #
-#   scripts/fuzz.sh [SECONDS_PER_TARGET]     (default 60; CI: 60)
+#   scripts/fuzz.sh [SECONDS_PER_TARGET]     (default 60; CI: 60; urdf runs 4 times as long)
 #   SLITHERS_FUZZ_TARGETS="urdf requests" scripts/fuzz.sh 30    (a subset)
+#
+# A target with a dictionary tests/fuzz/<target>.dict gets it (-dict=). urdf, whose input nests and
+# crashed the server once (issue 15), runs ${SLITHERS_FUZZ_URDF_FACTOR:-4} x SECONDS_PER_TARGET.
 #
 # Installs nothing: needs clang and libclang-rt-14-dev (scripts/install-deps.sh fuzz). Writes only
 # under build/fuzz/ (run/<target>/: corpus, log, crash files). Exits non-zero when a target crashes,
@@ -65,10 +68,14 @@ for t in "${targets[@]}"; do
   for src in "$root/tests/fuzz/seeds/$t" "$bin_dir/seeds/$t" "$root/tests/fuzz/regressions/$t"; do
     [ -d "$src" ] && cp -r "$src/." "$dir/corpus/"
   done
-  echo "fuzz.sh: $t for ${secs} s on $(ls "$dir/corpus" | wc -l) seeds"
+  t_secs=$secs
+  [ "$t" = urdf ] && t_secs=$(( secs * ${SLITHERS_FUZZ_URDF_FACTOR:-4} ))
+  dict=()
+  [ -f "$root/tests/fuzz/$t.dict" ] && dict=(-dict="$root/tests/fuzz/$t.dict")
+  echo "fuzz.sh: $t for ${t_secs} s on $(ls "$dir/corpus" | wc -l) seeds${dict:+, dictionary $t.dict}"
   rc=0
-  "$bin" -max_total_time="$secs" -max_len=131072 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$dir/artifacts/" "$dir/corpus" > "$dir/log" 2>&1 || rc=$?
+  "$bin" -max_total_time="$t_secs" -max_len=131072 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    "${dict[@]}" -artifact_prefix="$dir/artifacts/" "$dir/corpus" > "$dir/log" 2>&1 || rc=$?
   done_line=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$dir/log" | tail -1 || true)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$dir/log" | tail -1)

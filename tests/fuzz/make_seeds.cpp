@@ -187,6 +187,40 @@ void request_seeds(const std::vector<fs::path>& urdf_files) {
 
 }  // namespace
 
+/// Structure-aware seeds of deep nesting for fuzz_urdf (the bound is 1000 levels; issue 15): each
+/// shape at 999 and 1001 levels, so that mutations land on both sides of it. Shapes: plain
+/// elements, '/>' and '</a>' inside quoted values, markup inside comments and CDATA, a DOCTYPE
+/// and a processing instruction that tinyxml ends at their first '>', and a UTF-8 lead byte
+/// that takes the closing quote with it (UTF-8 mode by declaration and by byte order mark).
+void deep_nesting_seeds() {
+  const struct {
+    const char* name;
+    const char* prolog;
+    const char* open;
+    const char* close;
+  } shapes[] = {
+      {"plain", "", "<a>", "</a>"},
+      {"slash_gt_in_value", "", "<a x=\"/>\">", "</a>"},
+      {"slash_gt_in_single_quotes", "", "<a x='/>'>", "</a>"},
+      {"end_tag_in_value", "", "<a x=\"</a>\" y='>'>", "</a>"},
+      {"comment_and_cdata", "", "<a><!-- <b> --><![CDATA[<c>]]>", "</a>"},
+      {"doctype_subset", "<!DOCTYPE robot [ <!ENTITY e \"x>", "<a>", "</a>"},
+      {"processing_instruction", "<?pi x=\"a>", "<a>", "</a>"},
+      {"utf8_lead_byte", "<?xml version=\"1.0\" encoding=\"UTF-8\"?>", "<a x=\"\xC3\"/>\">", "</a>"},
+      {"utf8_bom_lead_byte", "\xEF\xBB\xBF", "<a x=\"\xF0\"/>\">", "</a>"},
+      {"char_ref_across_quote", "", "<a x=\"&#x\"/>x1;\">", "</a>"},
+  };
+  for (const auto& s : shapes) {
+    for (const int n : {999, 1001}) {
+      std::string xml = std::string(s.prolog) + R"(<robot name="deep"><link name="base"/>)";
+      for (int i = 0; i < n; ++i) xml += s.open;
+      for (int i = 0; i < n; ++i) xml += s.close;
+      xml += "</robot>";
+      write("urdf", std::string("deep_") + s.name + "." + std::to_string(n), urdf_prefixes()[0] + xml);
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s OUT_DIR [URDF_FILE...]\n", argv[0]);
@@ -198,6 +232,7 @@ int main(int argc, char** argv) {
   path_seeds();
   trajectory_seeds();
   urdf_seeds(urdf_files);
+  deep_nesting_seeds();
 #ifdef SLITHERS_FUZZ_HAVE_CONVERT
   model_json_seeds();
   request_seeds(urdf_files);
