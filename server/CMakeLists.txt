@@ -8,6 +8,7 @@ find_package(OpenSSL REQUIRED)
 
 add_library(slithers_server_lib
   src/config.cpp
+  src/logging.cpp
   src/model_repository.cpp
   src/requests.cpp
   src/security.cpp

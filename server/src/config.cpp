@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "slithers/server/logging.hpp"
 #include "slithers/server/security.hpp"
 
 namespace slithers::server {
@@ -24,6 +25,9 @@ ParsedConfig parse_config(int argc, const char* const* argv) {
       ->envname("SLITHERS_MODEL_DIR");
   app.add_option("--log-level", c.log_level, "trace, debug, info, warn, error, critical or off")
       ->envname("SLITHERS_LOG_LEVEL")
+      ->capture_default_str();
+  app.add_option("--log-format", c.log_format, "Log lines as text or json (one JSON object a line)")
+      ->envname("SLITHERS_LOG_FORMAT")
       ->capture_default_str();
   app.add_option("--max-concurrent-plans", c.max_concurrent_plans, "Most Plan and Track calls in progress at once")
       ->envname("SLITHERS_MAX_CONCURRENT_PLANS")
@@ -67,6 +71,19 @@ ParsedConfig parse_config(int argc, const char* const* argv) {
       ->envname("SLITHERS_MAX_STREAMS_PER_CONNECTION")
       ->capture_default_str()
       ->group("Limits");
+  seconds("--track-start-timeout-seconds", c.track_start_timeout_seconds, "SLITHERS_TRACK_START_TIMEOUT_SECONDS",
+          "End a Track session that has not sent its TrackStart after this long (s)");
+  seconds("--track-idle-timeout-seconds", c.track_idle_timeout_seconds, "SLITHERS_TRACK_IDLE_TIMEOUT_SECONDS",
+          "End a started Track session without a goal for this long (s; 0 = --max-track-seconds only)");
+  const auto limit = [&](const char* flag, auto& value, const char* env, const char* help) {
+    app.add_option(flag, value, help)->envname(env)->capture_default_str()->group("Limits");
+  };
+  limit("--max-inflight-bytes", c.max_inflight_bytes, "SLITHERS_MAX_INFLIGHT_BYTES",
+        "Memory budget of all Plan calls in progress: paths, requests, queued steps (bytes; 0 = none)");
+  limit("--max-model-bytes", c.max_model_bytes, "SLITHERS_MAX_MODEL_BYTES", "Largest stored model (bytes)");
+  limit("--max-models", c.max_models, "SLITHERS_MAX_MODELS", "Most hosted models (built-ins not counted)");
+  limit("--max-repository-bytes", c.max_repository_bytes, "SLITHERS_MAX_REPOSITORY_BYTES",
+        "Most bytes of all stored models together");
   // Security (security.hpp). No flag carries a token: SLITHERS_AUTH_TOKEN is read from the
   // environment only.
   app.add_option("--tls-cert", c.tls_cert, "PEM certificate chain; with --tls-key turns TLS on")
@@ -117,6 +134,7 @@ Status validate(const ServerConfig& c) {
     return invalid_argument(
         fmt::format("--log-level: expected trace, debug, info, warn, error, critical or off, got '{}'", c.log_level));
   }
+  if (auto s = validate_log_format(c.log_format); !s) return s;
   if (c.max_concurrent_plans < 1) {
     return invalid_argument(fmt::format("--max-concurrent-plans: must be >= 1, got {}", c.max_concurrent_plans));
   }
@@ -142,6 +160,8 @@ Status validate(const ServerConfig& c) {
       {"--max-connection-idle-seconds", c.max_connection_idle_seconds, 0.0},
       {"--max-connection-age-seconds", c.max_connection_age_seconds, 0.0},
       {"--max-connection-age-grace-seconds", c.max_connection_age_grace_seconds, 0.0},
+      {"--track-start-timeout-seconds", c.track_start_timeout_seconds, 1.0},
+      {"--track-idle-timeout-seconds", c.track_idle_timeout_seconds, 0.0},
   };
   for (const auto& d : durations) {
     if (!std::isfinite(d.value) || d.value < d.min || d.value > kMaxSeconds) {
@@ -151,6 +171,14 @@ Status validate(const ServerConfig& c) {
   if (c.max_streams_per_connection < 1) {
     return invalid_argument(
         fmt::format("--max-streams-per-connection: must be >= 1, got {}", c.max_streams_per_connection));
+  }
+  if (c.max_model_bytes < 1024) {
+    return invalid_argument(fmt::format("--max-model-bytes: must be >= 1024, got {}", c.max_model_bytes));
+  }
+  if (c.max_models < 0) return invalid_argument(fmt::format("--max-models: must be >= 0, got {}", c.max_models));
+  if (c.max_repository_bytes < c.max_model_bytes) {
+    return invalid_argument(fmt::format("--max-repository-bytes: must be >= --max-model-bytes ({}), got {}",
+                                        c.max_model_bytes, c.max_repository_bytes));
   }
   if (c.replica_id.size() > 253) return invalid_argument("--replica-id: at most 253 characters");
   for (const char ch : c.replica_id) {

@@ -1,4 +1,5 @@
-// slithers-server: flags/env -> Server; SIGTERM/SIGINT -> graceful shutdown, exit 0.
+// slithers-server: flags/env -> Server; SIGTERM/SIGINT -> graceful shutdown, exit 0; a fatal
+// signal -> its name and a backtrace on stderr, then death by that signal.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -7,6 +8,7 @@
 #include <cstdio>
 
 #include "slithers/server/config.hpp"
+#include "slithers/server/logging.hpp"
 #include "slithers/server/server.hpp"
 
 namespace {
@@ -25,6 +27,7 @@ extern "C" void on_stop_signal(int sig) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  slithers::server::install_crash_handler();
   const auto parsed = slithers::server::parse_config(argc, argv);
   if (parsed.exit) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
@@ -42,7 +45,10 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %^%l%$ [%t] %v");
+  if (auto s = slithers::server::configure_logging(parsed.config.log_format); !s) {
+    std::fprintf(stderr, "%s\n", s.error().message.c_str());
+    return 2;
+  }
   auto server = slithers::server::Server::start(parsed.config);
   if (!server) {
     spdlog::critical("cannot start: {}", server.error().message);

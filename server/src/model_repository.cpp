@@ -16,6 +16,12 @@
 #include "slithers/convert/convert.hpp"
 
 namespace slithers::server {
+
+Error not_found_robot(std::string_view name, std::string_view field) {
+  return Error{Code::kNotFound, fmt::format("{}: no hosted robot '{}' (ListRobots lists the hosted models)", field,
+                                            name)};
+}
+
 namespace {
 
 constexpr mode_t kFileMode = 0640;
@@ -123,10 +129,10 @@ bool is_temp_file(const std::string& f) {
 
 }  // namespace
 
-Result<std::unique_ptr<ModelRepository>> ModelRepository::open(const std::string& dir) {
+Result<std::unique_ptr<ModelRepository>> ModelRepository::open(const std::string& dir, RepositoryLimits limits) {
   std::string d = dir;
   while (d.size() > 1 && d.back() == '/') d.pop_back();
-  std::unique_ptr<ModelRepository> repo(new ModelRepository(d));
+  std::unique_ptr<ModelRepository> repo(new ModelRepository(d, limits));
   for (const auto& name : model::builtin_model_names()) {
     auto m = model::builtin_model(name);
     if (!m) return std::move(m).error();
@@ -137,6 +143,11 @@ Result<std::unique_ptr<ModelRepository>> ModelRepository::open(const std::string
   if (!d.empty()) {
     if (auto s = make_dirs(d); !s) return s.error();
     if (auto s = repo->load(); !s) return s.error();
+    if (repo->stored_bytes_.size() > limits.max_models || repo->total_bytes_ > limits.max_repository_bytes) {
+      spdlog::warn("model repository: '{}' holds {} models, {} bytes: beyond --max-models {} or --max-repository-bytes "
+                   "{}; PutRobot of new models is refused until models are deleted",
+                   d, repo->stored_bytes_.size(), repo->total_bytes_, limits.max_models, limits.max_repository_bytes);
+    }
   }
   return repo;
 }
@@ -225,6 +236,8 @@ Status ModelRepository::load() {
       continue;
     }
     models_[stem] = Entry{std::move(shared).value(), false};
+    stored_bytes_[stem] = text->size();
+    total_bytes_ += text->size();
     spdlog::info("model repository: loaded '{}' from '{}'", stem, p);
   }
   return Status::Ok();
@@ -267,10 +280,30 @@ Result<bool> ModelRepository::put(std::shared_ptr<const model::RobotModel> m) {
       created = false;
     }
   }
+  const std::string json = convert::model_to_json(convert::to_proto(*m));
+  if (json.size() > limits_.max_model_bytes) {
+    return Error{Code::kResourceExhausted,
+                 fmt::format("model: {} bytes stored, more than the {} a hosted model may have (--max-model-bytes)",
+                             json.size(), limits_.max_model_bytes)};
+  }
+  const auto old = stored_bytes_.find(m->name);
+  const std::size_t old_bytes = old == stored_bytes_.end() ? 0 : old->second;
+  if (created && stored_bytes_.size() >= limits_.max_models) {
+    return Error{Code::kResourceExhausted,
+                 fmt::format("model repository: {} models hosted, the most allowed (--max-models {}); delete one first",
+                             stored_bytes_.size(), limits_.max_models)};
+  }
+  if (total_bytes_ - old_bytes + json.size() > limits_.max_repository_bytes) {
+    return Error{Code::kResourceExhausted,
+                 fmt::format("model repository: {} bytes stored; this model's {} more would exceed the {} allowed "
+                             "(--max-repository-bytes); delete models first",
+                             total_bytes_, json.size() - std::min(json.size(), old_bytes), limits_.max_repository_bytes)};
+  }
   if (!dir_.empty()) {
-    const std::string json = convert::model_to_json(convert::to_proto(*m));
     if (auto s = write_atomically(dir_, m->name + ".json", json); !s) return s.error();
   }
+  total_bytes_ = total_bytes_ - old_bytes + json.size();
+  stored_bytes_[m->name] = json.size();
   const std::string name = m->name;  // (the assignment below moves m before the key is read)
   std::unique_lock lock(mu_);
   models_[name] = Entry{std::move(m), false};
@@ -293,6 +326,10 @@ Status ModelRepository::remove(const std::string& name) {
     if (!p) return p.error();
     if (::unlink(p->c_str()) != 0 && errno != ENOENT) return io_error(errno, dir_, fmt::format("delete '{}'", *p));
     if (auto s = fsync_dir(dir_); !s) return s;
+  }
+  if (const auto it = stored_bytes_.find(name); it != stored_bytes_.end()) {
+    total_bytes_ -= it->second;
+    stored_bytes_.erase(it);
   }
   std::unique_lock lock(mu_);
   models_.erase(name);

@@ -4,6 +4,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -19,6 +20,7 @@
 #include "slithers/convert/convert.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/optim/planner.hpp"
+#include "slithers/server/logging.hpp"
 #include "slithers/server/requests.hpp"
 #include "slithers/server/security.hpp"
 #include "slithers/server/status.hpp"
@@ -36,7 +38,8 @@ double ms_since(Clock::time_point t0) {
 
 std::string status_text(const grpc::Status& s) {
   if (s.ok()) return "OK";
-  return fmt::format("{} ({})", code_name(static_cast<Code>(s.error_code())), s.error_message());
+  // Messages quote client fields (names): escaped and cut like them.
+  return fmt::format("{} ({})", code_name(static_cast<Code>(s.error_code())), log_safe(s.error_message(), 512));
 }
 
 /// A streaming call refused up front: finishes with a status and deletes itself.
@@ -103,6 +106,18 @@ struct Shared {
     return true;
   }
   void release_slot() { slots.fetch_sub(1); }
+  /// Bytes (estimated) held by Plan calls in progress, within --max-inflight-bytes.
+  std::atomic<std::size_t> inflight_bytes{0};
+  /// Reserves `bytes` of the in-flight budget, or false if they do not fit.
+  bool try_reserve(std::size_t bytes) {
+    const std::size_t budget = config.max_inflight_bytes;
+    std::size_t cur = inflight_bytes.load();
+    do {
+      if (budget > 0 && (bytes > budget || cur > budget - bytes)) return false;
+    } while (!inflight_bytes.compare_exchange_weak(cur, cur + bytes));
+    return true;
+  }
+  void unreserve(std::size_t bytes) { inflight_bytes.fetch_sub(bytes); }
   /// The reactor is gone.
   void release() {
     active.fetch_sub(1);
@@ -141,6 +156,18 @@ class Slot {
   std::atomic<bool> released_{false};
 };
 
+/// A Plan call that held at least this much memory trims the allocator when it ends.
+constexpr std::size_t kTrimAfterBytes = 4u << 20;
+
+/// Estimated bytes a Plan call holds (Shared::try_reserve): its path (and the accumulator's
+/// per-step data), the queue of solved steps and the message being written. The request itself is
+/// released once converted (Plan()).
+constexpr std::size_t kPerPoseBytes = sizeof(path::TimedPose) + 64;
+constexpr std::size_t kQueuedStepBytes = 1024;
+std::size_t plan_bytes(const PlanJob& job) {
+  return job.path.capacity() * kPerPoseBytes + (kPlanQueueCapacity + job.batch) * kQueuedStepBytes;
+}
+
 grpc::Status unavailable_draining() {
   return {grpc::StatusCode::UNAVAILABLE, "server is shutting down; retry on another replica"};
 }
@@ -148,8 +175,9 @@ grpc::Status unavailable_draining() {
 class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, public StoppableCall {
  public:
   PlanReactor(Shared& shared, grpc::CallbackServerContext* ctx, PlanJob job, optim::StepPlanner planner,
-              Clock::time_point t0)
+              Clock::time_point t0, std::size_t reserved_bytes)
       : shared_(shared),
+        reserved_bytes_(reserved_bytes),
         ctx_(ctx),
         job_(std::move(job)),
         planner_(std::move(planner)),
@@ -184,9 +212,16 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
     if (thread_.joinable()) thread_.join();
     shared_.remove_call(this);
     slot_.release();
-    shared_.release();
     log_done();
+    Shared& shared = shared_;
+    const std::size_t reserved = reserved_bytes_;
     delete this;
+    // The path and the queue are freed now; a large call hands its pages back to the system
+    // (glibc keeps freed memory in its arenas otherwise: RSS stayed at 339-524 MB after 16
+    // cancelled 100 000-pose plans).
+    if (reserved >= kTrimAfterBytes) ::malloc_trim(0);
+    shared.unreserve(reserved);
+    shared.release();
   }
 
   void stop_for_shutdown() override {
@@ -324,15 +359,16 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
     if (final_.ok() && metrics_) {
       spdlog::info("Plan peer={} robot={} id={} steps={} duration_ms={:.1f} position_rmse_m={:.3g} "
                    "rotation_rmse_rad={:.3g} status=OK",
-                   peer_, job_.robot, job_.request_id, solved_, ms, metrics_->whole.position_rmse,
+                   peer_, log_safe(job_.robot), log_safe(job_.request_id), solved_, ms, metrics_->whole.position_rmse,
                    metrics_->whole.rotation_rmse);
     } else {
-      spdlog::info("Plan peer={} robot={} id={} steps={}/{} duration_ms={:.1f} status={}", peer_, job_.robot,
-                   job_.request_id, solved_, job_.path.size(), ms, status_text(final_));
+      spdlog::info("Plan peer={} robot={} id={} steps={}/{} duration_ms={:.1f} status={}", peer_,
+                   log_safe(job_.robot), log_safe(job_.request_id), solved_, job_.path.size(), ms, status_text(final_));
     }
   }
 
   Shared& shared_;
+  std::size_t reserved_bytes_;  // of Shared::inflight_bytes, returned in OnDone
   Slot slot_{shared_};
   grpc::CallbackServerContext* ctx_;
   PlanJob job_;
@@ -372,8 +408,10 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   }
 
   void OnReadDone(bool ok) override {
-    if (!ok) {  // the client closed its side (or the call died)
-      finish(grpc::Status::OK);
+    touch();
+    if (!ok) {  // the client closed its side (or the call died, or on_tick cancelled it)
+      const int why = timed_out_.load();
+      finish(why == 0 ? grpc::Status::OK : grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, timeout_message(why)));
       return;
     }
     if (stopping_.load()) {
@@ -394,6 +432,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
         finish(to_grpc_status(s.error()));
         return;
       }
+      started_ = true;
       StartRead(&request_);
       return;
     }
@@ -418,6 +457,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
       finish(grpc::Status(grpc::StatusCode::CANCELLED, "client went away"));
       return;
     }
+    touch();
     StartRead(&request_);
   }
 
@@ -427,7 +467,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     shared_.release();
     const double ms = ms_since(t0_);
     spdlog::info("Track peer={} robot={} id={} steps={} duration_ms={:.1f} position_rmse_m={:.3g} status={}", peer_,
-                 robot_, request_id_, goals_, ms,
+                 log_safe(robot_), log_safe(request_id_), goals_, ms,
                  goals_ > 0 ? std::sqrt(sum_sq_position_ / static_cast<double>(goals_)) : 0.0, status_text(final_));
     delete this;
   }
@@ -440,12 +480,42 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   /// A session idle past its deadline is cancelled here (a read may be pending, so Finish
   /// cannot be called from this thread); one that sends a goal late gets DEADLINE_EXCEEDED.
   void on_tick(std::chrono::system_clock::time_point now) override {
+    check_timeouts();
     if (now < deadline_ || expired_.exchange(true)) return;
-    spdlog::info("Track peer={} id={}: {}; cancelling the session", peer_, request_id_, deadline_message());
+    spdlog::info("Track peer={} id={}: {}; cancelling the session", peer_, log_safe(request_id_), deadline_message());
     ctx_->TryCancel();
   }
 
  private:
+  static constexpr int kStartTimeout = 1, kIdleTimeout = 2;
+
+  void touch() { last_activity_ = Clock::now().time_since_epoch().count(); }
+
+  /// --track-start-timeout-seconds and --track-idle-timeout-seconds, from on_tick: the session is
+  /// cancelled (the client sees CANCELLED; the log says why) and its slot freed.
+  void check_timeouts() {
+    const auto& c = shared_.config;
+    const auto now = Clock::now();
+    int why = 0;
+    if (!started_.load()) {
+      if (now - t0_ >= std::chrono::duration<double>(c.track_start_timeout_seconds)) why = kStartTimeout;
+    } else if (c.track_idle_timeout_seconds > 0.0) {
+      const Clock::time_point last{Clock::duration(last_activity_.load())};
+      if (now - last >= std::chrono::duration<double>(c.track_idle_timeout_seconds)) why = kIdleTimeout;
+    }
+    int none = 0;
+    if (why == 0 || !timed_out_.compare_exchange_strong(none, why)) return;
+    spdlog::info("Track peer={}: {}; cancelling the session", peer_, timeout_message(why));
+    ctx_->TryCancel();
+  }
+
+  std::string timeout_message(int why) const {
+    return why == kStartTimeout
+               ? fmt::format("no TrackStart within {} s of opening the session (--track-start-timeout-seconds)",
+                             shared_.config.track_start_timeout_seconds)
+               : fmt::format("no goal for {} s (--track-idle-timeout-seconds)", shared_.config.track_idle_timeout_seconds);
+  }
+
   Status setup(const v1::TrackStart& start) {
     ++messages_;
     auto setup = prepare_track(*shared_.repo, start);
@@ -513,6 +583,9 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   std::string peer_;
   std::atomic<bool> stopping_{false};
   std::atomic<bool> expired_{false};
+  std::atomic<bool> started_{false};               // TrackStart accepted
+  std::atomic<int> timed_out_{0};                  // kStartTimeout / kIdleTimeout once on_tick ends it
+  std::atomic<Clock::rep> last_activity_{Clock::now().time_since_epoch().count()};
   std::chrono::system_clock::time_point deadline_;
   bool deadline_by_ceiling_ = false;
   // Touched only by the reactions, which the library runs one at a time (one op outstanding).
@@ -577,7 +650,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     auto created = shared_.repo->put(*shared_model);
     if (!created) {
       if (created.error().code != Code::kFailedPrecondition || created.error().message.find("built-in") == std::string::npos) {
-        spdlog::error("PutRobot '{}': could not persist the model: {}", label, created.error().message);
+        spdlog::error("PutRobot '{}': could not persist the model: {}", log_safe(label),
+                      log_safe(created.error().message, 512));
       }
       return finish_unary(ctx, "PutRobot", label, t0, to_grpc_status(created.error()));
     }
@@ -597,38 +671,56 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     }
     auto s = shared_.repo->remove(req->name());
     if (!s && s.error().code != Code::kNotFound && s.error().code != Code::kFailedPrecondition) {
-      spdlog::error("DeleteRobot '{}': {}", req->name(), s.error().message);
+      spdlog::error("DeleteRobot '{}': {}", log_safe(req->name()), log_safe(s.error().message, 512));
     }
     return finish_unary(ctx, "DeleteRobot", req->name(), t0, to_grpc_status(s));
   }
 
+    // A call refused before its request is looked at logs the refusal, not the request's fields.
+    bool show_request = false;
   grpc::ServerWriteReactor<v1::PlanResponse>* Plan(grpc::CallbackServerContext* ctx,
                                                    const v1::PlanRequest* req) override {
     const auto t0 = begin(ctx);
     const auto refuse = [&](grpc::Status status) -> grpc::ServerWriteReactor<v1::PlanResponse>* {
       spdlog::info("Plan peer={} robot={} id={} steps=0 duration_ms={:.1f} status={}", ctx->peer(),
-                   req->has_model() ? req->model().name() + " (inline)" : req->robot_name(), req->request_id(),
-                   ms_since(t0), status_text(status));
+                   !show_request      ? "-"
+                   : req->has_model() ? log_safe(req->model().name()) + " (inline)"
+                                      : log_safe(req->robot_name()),
+                   show_request ? log_safe(req->request_id()) : "-", ms_since(t0), status_text(status));
       return new Refusal<grpc::ServerWriteReactor<v1::PlanResponse>>(std::move(status));
     };
     if (auto a = shared_.auth.check(*ctx, "Plan"); !a) return refuse(to_grpc_status(a));
     if (shared_.draining) return refuse(unavailable_draining());
     if (!shared_.try_acquire()) {
       return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
+    show_request = true;
                      fmt::format("server busy: {} Plan/Track calls in progress (limit {}); retry later",
                                  shared_.config.max_concurrent_plans, shared_.config.max_concurrent_plans)});
     }
     auto job = prepare_plan(*shared_.repo, shared_.config.max_path_length, *req);
     if (!job) {
+    const std::size_t bytes = plan_bytes(*job);
+    if (!shared_.try_reserve(bytes)) {
+      shared_.abandon();
+      return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     fmt::format("server busy: this plan needs about {} MiB of the {} MiB that plans in progress may "
+                                 "hold (--max-inflight-bytes), {} MiB in use; retry later or send a shorter path",
+                                 bytes >> 20, shared_.config.max_inflight_bytes >> 20,
+                                 shared_.inflight_bytes.load() >> 20)});
+    }
       shared_.abandon();
       return refuse(to_grpc_status(job.error()));
+      shared_.unreserve(bytes);
     }
     auto planner = optim::StepPlanner::create(job->model, job->options, job->start);
     if (!planner) {
       shared_.abandon();
       return refuse(to_grpc_status(planner.error()));
     }
-    return new PlanReactor(shared_, ctx, std::move(job).value(), std::move(planner).value(), t0);
+    // The request's poses now live in job->path: its memory goes back now, not when the call ends
+    // (a 100 000-pose request holds more than its path). Nothing reads *req after this.
+    v1::PlanRequest().Swap(const_cast<v1::PlanRequest*>(req));
+    return new PlanReactor(shared_, ctx, std::move(job).value(), std::move(planner).value(), t0, bytes);
   }
 
   grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>* Track(grpc::CallbackServerContext* ctx) override {
@@ -656,8 +748,8 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
 
   grpc::ServerUnaryReactor* finish_unary(grpc::CallbackServerContext* ctx, std::string_view method,
                                          std::string_view robot, Clock::time_point t0, grpc::Status status) {
-    spdlog::info("{} peer={} robot={} duration_ms={:.2f} status={}", method, ctx->peer(), robot.empty() ? "-" : robot,
-                 ms_since(t0), status_text(status));
+    spdlog::info("{} peer={} robot={} duration_ms={:.2f} status={}", method, ctx->peer(),
+                 robot.empty() ? "-" : log_safe(robot), ms_since(t0), status_text(status));
     auto* r = ctx->DefaultReactor();
     r->Finish(std::move(status));
     return r;
@@ -683,6 +775,9 @@ void apply_limits(const ServerConfig& c, grpc::ServerBuilder& builder) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, to_ms(c.max_connection_age_seconds));
     if (c.max_connection_age_grace_seconds > 0.0) {
       builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, to_ms(c.max_connection_age_grace_seconds));
+  // gRPC sets SO_REUSEPORT by default on Linux: a second server on a port in use would start and
+  // share it. Off, binding fails and start-up says so.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
     }
   }
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, c.max_streams_per_connection);
@@ -759,7 +854,11 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   auto auth = Authorizer::create(config);
   if (!auth) return std::move(auth).error();
   impl->shared.auth = std::move(auth).value();
-  auto repo = ModelRepository::open(config.model_dir);
+  RepositoryLimits limits;
+  limits.max_model_bytes = config.max_model_bytes;
+  limits.max_models = static_cast<std::size_t>(config.max_models);
+  limits.max_repository_bytes = config.max_repository_bytes;
+  auto repo = ModelRepository::open(config.model_dir, limits);
   if (!repo) return std::move(repo).error();
   impl->shared.repo = std::move(repo).value();
   if (config.model_dir.empty()) {
@@ -780,7 +879,11 @@ Result<std::unique_ptr<Server>> Server::start(const ServerConfig& config) {
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {
-    return Error{Code::kUnavailable, fmt::format("--listen: cannot listen on '{}'", config.listen)};
+    const auto colon = config.listen.rfind(':');
+    return Error{Code::kUnavailable,
+                 fmt::format("--listen: cannot listen on '{}' (port {}): the port is in use (another "
+                             "slithers-server still running?), not permitted, or the address is not local",
+                             config.listen, colon == std::string::npos ? config.listen : config.listen.substr(colon + 1))};
   }
   impl->watchdog = std::thread([p = impl.get()] { p->run_watchdog(); });
   auto* health = impl->server->GetHealthCheckService();

@@ -17,6 +17,8 @@ struct ServerConfig {
   /// memory only and are lost on restart.
   std::string model_dir;                            ///< --model-dir, SLITHERS_MODEL_DIR
   std::string log_level = "info";                   ///< --log-level, SLITHERS_LOG_LEVEL
+  /// "text" (time level [thread] message) or "json" (one JSON object a line, for log collectors).
+  std::string log_format = "text";                  ///< --log-format, SLITHERS_LOG_FORMAT
   int max_concurrent_plans = 64;                    ///< --max-concurrent-plans (Plan + Track calls)
   std::size_t max_path_length = 100'000;            ///< --max-path-length (poses per path)
   int max_message_bytes = 16 * 1024 * 1024;         ///< --max-message-bytes (receive and send)
@@ -43,6 +45,21 @@ struct ServerConfig {
   double max_connection_age_grace_seconds = 3600.0; ///< --max-connection-age-grace-seconds
   /// Concurrent streams on one HTTP/2 connection.
   int max_streams_per_connection = 128;             ///< --max-streams-per-connection
+  /// A Track session that has not sent its TrackStart this long after it opened is ended
+  /// (DEADLINE_EXCEEDED), freeing its admission slot.
+  double track_start_timeout_seconds = 5.0;         ///< --track-start-timeout-seconds
+  /// A started Track session with no goal for this long is ended (DEADLINE_EXCEEDED). 0 = only
+  /// the --max-track-seconds ceiling.
+  double track_idle_timeout_seconds = 60.0;         ///< --track-idle-timeout-seconds
+  /// Memory all Plan calls in progress may hold for their paths, requests and queued steps
+  /// (estimated); a Plan beyond it is refused with RESOURCE_EXHAUSTED. 0 = no budget.
+  std::size_t max_inflight_bytes = 512ull << 20;    ///< --max-inflight-bytes
+  /// Largest stored model (its repository file, bytes); larger: RESOURCE_EXHAUSTED.
+  std::size_t max_model_bytes = 1ull << 20;         ///< --max-model-bytes
+  /// Most hosted models (built-ins not counted); one more: RESOURCE_EXHAUSTED.
+  int max_models = 256;                             ///< --max-models
+  /// Most bytes of all stored model files together; beyond: RESOURCE_EXHAUSTED.
+  std::size_t max_repository_bytes = 64ull << 20;   ///< --max-repository-bytes
 
   // ----- Security (security.hpp; deploy/README.md "Security") -----
   /// PEM certificate chain and private key: both set = TLS; neither = insecure (a warning).
@@ -73,7 +90,9 @@ struct ParsedConfig {
 /// SLITHERS_MAX_TRACK_SECONDS, SLITHERS_KEEPALIVE_TIME_SECONDS, SLITHERS_KEEPALIVE_TIMEOUT_SECONDS,
 /// SLITHERS_KEEPALIVE_MIN_CLIENT_INTERVAL_SECONDS, SLITHERS_MAX_CONNECTION_IDLE_SECONDS,
 /// SLITHERS_MAX_CONNECTION_AGE_SECONDS, SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS,
-/// SLITHERS_MAX_STREAMS_PER_CONNECTION as fallbacks.
+/// SLITHERS_MAX_STREAMS_PER_CONNECTION, SLITHERS_LOG_FORMAT, SLITHERS_TRACK_START_TIMEOUT_SECONDS,
+/// SLITHERS_TRACK_IDLE_TIMEOUT_SECONDS, SLITHERS_MAX_INFLIGHT_BYTES, SLITHERS_MAX_MODEL_BYTES,
+/// SLITHERS_MAX_MODELS, SLITHERS_MAX_REPOSITORY_BYTES as fallbacks.
 ParsedConfig parse_config(int argc, const char* const* argv);
 
 /// Checks ranges; messages name the flag.

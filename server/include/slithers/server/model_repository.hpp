@@ -10,6 +10,7 @@
 /// Defense in depth beyond the request validation: every name that reaches the file system is
 /// checked here again (check_name), so no name can address a file outside the directory.
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,6 +25,20 @@
 
 namespace slithers::server {
 
+/// NOT_FOUND for a model name that is not hosted (`name` is validated, so short). The message
+/// never lists the hosted models: it stays bounded whatever their number, and tells a caller
+/// nothing that ListRobots would not.
+Error not_found_robot(std::string_view name, std::string_view field);
+
+/// Caps on what PutRobot may store (ServerConfig --max-model-bytes, --max-models,
+/// --max-repository-bytes). Sizes are those of the models' JSON files (memory-only repositories
+/// count the same bytes); built-ins are not counted.
+struct RepositoryLimits {
+  std::size_t max_model_bytes = std::numeric_limits<std::size_t>::max();
+  std::size_t max_models = std::numeric_limits<std::size_t>::max();
+  std::size_t max_repository_bytes = std::numeric_limits<std::size_t>::max();
+};
+
 class ModelRepository {
  public:
   struct Entry {
@@ -34,7 +49,9 @@ class ModelRepository {
   /// Loads the built-ins and, when `dir` is not empty, every `<name>.json` in it (creating the
   /// directory if missing). A corrupt file is logged and skipped; leftover temporary files of an
   /// interrupted write are removed. Fails only if the directory cannot be created or listed.
-  static Result<std::unique_ptr<ModelRepository>> open(const std::string& dir);
+  /// Files already in the directory are loaded even beyond `limits` (a warning says so); puts are
+  /// then refused until deletes bring the repository within them.
+  static Result<std::unique_ptr<ModelRepository>> open(const std::string& dir, RepositoryLimits limits = {});
 
   std::optional<Entry> get(const std::string& name) const;
   /// Sorted by name.
@@ -46,7 +63,8 @@ class ModelRepository {
   static Status check_name(std::string_view name, std::string_view field = "name");
 
   /// Creates or replaces a hosted model (validated by the caller: make_shared_model) and persists
-  /// it. Returns true when the name is new. Built-in names: FAILED_PRECONDITION. I/O errors:
+  /// it. Returns true when the name is new. Built-in names: FAILED_PRECONDITION. Beyond a limit
+  /// (RepositoryLimits: model size, model count, repository bytes): RESOURCE_EXHAUSTED. I/O errors:
   /// RESOURCE_EXHAUSTED for a full disk, FAILED_PRECONDITION for a read-only or inaccessible
   /// directory, INTERNAL otherwise; the hosted set is unchanged then.
   Result<bool> put(std::shared_ptr<const model::RobotModel> model);
@@ -63,10 +81,13 @@ class ModelRepository {
   const std::vector<std::string>& skipped_files() const { return skipped_; }
 
  private:
-  explicit ModelRepository(std::string dir) : dir_(std::move(dir)) {}
+  ModelRepository(std::string dir, RepositoryLimits limits) : dir_(std::move(dir)), limits_(limits) {}
   Status load();
 
   std::string dir_;
+  RepositoryLimits limits_;
+  std::map<std::string, std::size_t> stored_bytes_;  // hosted (not built-in) name -> JSON bytes; guarded by write_mu_
+  std::size_t total_bytes_ = 0;                      // sum of stored_bytes_; guarded by write_mu_
   std::vector<std::string> skipped_;
   mutable std::shared_mutex mu_;     // guards models_
   std::mutex write_mu_;              // serialises put/remove (file system + map update)
