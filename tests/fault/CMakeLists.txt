@@ -12,6 +12,7 @@ add_executable(fault_tests
   client_faults_test.cpp
   crash_test.cpp
   disk_test.cpp
+  hardening_test.cpp
   repository_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/integration/service_test_support.cpp)
 target_include_directories(fault_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/integration)

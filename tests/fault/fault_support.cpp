@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -114,9 +115,13 @@ Server Server::start(const std::string& log_dir, const std::vector<std::string>&
   s.out_ = stem + ".out";
   s.err_ = stem + ".err";
   std::vector<std::string> argv = wrapper;
-  for (const char* a : {SLITHERS_SERVER_BIN, "--listen", "127.0.0.1:0", "--log-level", "warn", "--grace-seconds", "1",
-                        "--replica-id", "fault"}) {
+  for (const char* a : {SLITHERS_SERVER_BIN, "--listen", "127.0.0.1:0", "--grace-seconds", "1", "--replica-id", "fault"}) {
     argv.emplace_back(a);
+  }
+  // Quiet unless the test chose a level (a flag may be given once).
+  if (std::find(flags.begin(), flags.end(), "--log-level") == flags.end()) {
+    argv.emplace_back("--log-level");
+    argv.emplace_back("warn");
   }
   argv.insert(argv.end(), flags.begin(), flags.end());
   s.proc_ = Process::start(argv, s.out_, s.err_);
