@@ -12,10 +12,10 @@ slithers_enable_warnings(slithers_core)
 # Debian's liburdfdom-dev ships urdfdom-config.cmake with imported targets; link only the model
 # parser (its target brings console_bridge, tinyxml and urdfdom_headers), not the sensor/world/
 # model_state libraries that ${urdfdom_LIBRARIES} lists and the runtime image does not install.
-find_package(urdfdom QUIET)
-if(urdfdom_FOUND AND TARGET urdfdom::urdfdom_model)
-  target_link_libraries(slithers_core PRIVATE urdfdom::urdfdom_model)
-  target_compile_definitions(slithers_core PRIVATE SLITHERS_HAVE_URDFDOM=1)
-else()
-  message(WARNING "urdfdom not found: load_urdf will return FAILED_PRECONDITION (apt install liburdfdom-dev)")
+# Required: URDF import is part of the product (scripts/install-deps.sh build installs it).
+find_package(urdfdom REQUIRED)
+if(NOT TARGET urdfdom::urdfdom_model)
+  message(FATAL_ERROR "urdfdom has no target urdfdom::urdfdom_model (apt install liburdfdom-dev)")
 endif()
+target_link_libraries(slithers_core PRIVATE urdfdom::urdfdom_model)
+target_compile_definitions(slithers_core PRIVATE SLITHERS_HAVE_URDFDOM=1)

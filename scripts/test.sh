@@ -16,6 +16,9 @@ if grep -rInE '#include\s*[<"](grpc|google/protobuf)' core/; then
   exit 1
 fi
 
+# The repository is self-contained: nothing may refer to a path outside the checkout.
+scripts/check-self-contained.sh
+
 cmake --preset ci -G Ninja
 cmake --build --preset ci -j"$(nproc)"
 # The load test gets the machine to itself (it would slow the others and be slowed by them).

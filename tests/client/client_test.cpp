@@ -153,7 +153,7 @@ TEST_F(ClientTest, ReplacingABuiltinIsFailedPrecondition) {
 }
 
 TEST_F(ClientTest, PutRobotFromUrdf) {
-  const std::string file = shared_dir() + "/reference/urdf/husky_ur5e.urdf";
+  const std::string file = urdf_file("husky_ur5e.urdf");
   std::ifstream in(file);
   ASSERT_TRUE(in) << "missing " << file;
   std::stringstream ss;

@@ -497,9 +497,9 @@ TEST(MetricsGolden, TableOneFileIsWellFormed) {
 }
 
 TEST(MetricsGolden, TableOneFileMatchesPaperMd) {
-  // Cross-check every cell against the table in shared/reference/PAPER.md, where available.
-  std::ifstream md(slithers::testing::shared_dir() + "/reference/PAPER.md");
-  if (!md.good()) GTEST_SKIP() << "no shared/reference/PAPER.md here";
+  // Cross-check every cell against the table in docs/reference/PAPER.md (part of the repository).
+  std::ifstream md(slithers::testing::paper_md());
+  ASSERT_TRUE(md.good()) << "cannot read " << slithers::testing::paper_md();
   std::string line;
   bool in_table = false;
   std::vector<std::vector<std::string>> md_rows;

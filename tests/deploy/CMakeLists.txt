@@ -28,15 +28,16 @@ add_test(NAME DeployKustomizeRenders
 set_tests_properties(DeployKustomizeRenders PROPERTIES SKIP_RETURN_CODE 77)
 
 # deploy/compose.yaml against a real Compose implementation's schema (docker-compose 1.29, Debian's
-# docker-compose package, offline: `config -q` only parses and validates; skipped when absent).
+# docker-compose package, offline: `config -q` only parses and validates). Fails when absent:
+# scripts/install-deps.sh test installs it.
 find_program(SLITHERS_DOCKER_COMPOSE docker-compose)
 if(SLITHERS_DOCKER_COMPOSE)
   add_test(NAME DeployComposeConfig
            COMMAND ${SLITHERS_DOCKER_COMPOSE} --project-directory ${PROJECT_SOURCE_DIR}/deploy
                    -f ${PROJECT_SOURCE_DIR}/deploy/compose.yaml config -q)
 else()
-  add_test(NAME DeployComposeConfig COMMAND ${CMAKE_COMMAND} -E echo "docker-compose not found: skipped")
-  set_tests_properties(DeployComposeConfig PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
+  add_test(NAME DeployComposeConfig COMMAND ${CMAKE_COMMAND} -E echo "docker-compose not found (scripts/install-deps.sh test)")
+  set_tests_properties(DeployComposeConfig PROPERTIES WILL_FAIL ON)
 endif()
 
 # The shell scripts of deploy/ parse, and pass shellcheck when it is installed.

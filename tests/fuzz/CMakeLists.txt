@@ -21,10 +21,6 @@ if(TARGET slithers_server_lib)
   list(APPEND SLITHERS_FUZZ_TARGETS requests)
 endif()
 
-if(NOT DEFINED SLITHERS_SHARED_DIR)
-  set(SLITHERS_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ reference data")
-endif()
-
 set(SLITHERS_FUZZ_ENABLED OFF)
 if(SLITHERS_BUILD_FUZZERS)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -49,9 +45,9 @@ endif()
 
 # Seeds: make_seeds writes valid inputs of every target (from the built-in models and the path
 # generators) into the build tree at build time; committed hand-written ones are in seeds/.
-# URDF seeds: the shared reference files and the small ones in urdf/, behind option prefixes.
+# URDF seeds: the reference files in tests/data/urdf and the small ones in urdf/, behind option prefixes.
 set(SLITHERS_FUZZ_SEED_DIR ${CMAKE_CURRENT_BINARY_DIR}/seeds)
-file(GLOB SLITHERS_FUZZ_URDF_FILES CONFIGURE_DEPENDS ${SLITHERS_SHARED_DIR}/reference/urdf/*.urdf
+file(GLOB SLITHERS_FUZZ_URDF_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/data/urdf/*.urdf
      ${CMAKE_CURRENT_SOURCE_DIR}/urdf/*.urdf)
 add_executable(slithers_fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(slithers_fuzz_make_seeds PRIVATE slithers::core)

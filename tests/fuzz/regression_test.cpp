@@ -43,7 +43,7 @@ UrdfImportOptions chain(const std::string& base, const std::string& tip) {
 void expect_cycle_error(const char* urdf, const UrdfImportOptions& options, const std::string& link) {
   auto r = load_urdf(urdf, options);
   ASSERT_FALSE(r.ok());
-  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_NE(r.error().code, Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   EXPECT_EQ(r.error().code, Code::kInvalidArgument);
   EXPECT_NE(r.error().message.find("link '" + link + "' is its own ancestor"), std::string::npos)
       << r.error().message;
@@ -61,7 +61,7 @@ TEST(FuzzRegression, UrdfSelfLoopOffTheChainIsRejected) {
 TEST(FuzzRegression, UrdfTwoLinkCycleIsRejected) {
   auto r = load_urdf(kTwoLinkCycle, chain("", "x"));
   ASSERT_FALSE(r.ok());
-  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_NE(r.error().code, Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   EXPECT_EQ(r.error().code, Code::kInvalidArgument);
   EXPECT_NE(r.error().message.find("is its own ancestor (the joints form a cycle)"), std::string::npos)
       << r.error().message;
@@ -78,7 +78,7 @@ TEST(FuzzRegression, UrdfCycleInAFileUrdfdomRejectsIsFoundFirst) {
       <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)",
                      {});
   ASSERT_FALSE(r.ok());
-  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_NE(r.error().code, Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   EXPECT_EQ(r.error().code, Code::kInvalidArgument);
   EXPECT_NE(r.error().message.find("link 'l2' is its own ancestor"), std::string::npos) << r.error().message;
 }
@@ -91,7 +91,7 @@ TEST(FuzzRegression, UrdfDeepNestingIsRejectedBeforeParsing) {
   xml += "</robot>";
   auto r = load_urdf(xml, {});
   ASSERT_FALSE(r.ok());
-  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_NE(r.error().code, Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   EXPECT_EQ(r.error().code, Code::kInvalidArgument);
   EXPECT_NE(r.error().message.find("nested more than 1000 deep"), std::string::npos) << r.error().message;
 }
@@ -183,7 +183,7 @@ TEST(FuzzRegression, UrdfLongChainWithDefaultTipIsAnErrorNotACrash) {
   xml += "</robot>";
   auto r = load_urdf(xml, {});
   ASSERT_FALSE(r.ok());  // 30 000 joints: more variables than a model may have
-  if (r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_NE(r.error().code, Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   EXPECT_EQ(r.error().code, Code::kInvalidArgument) << r.error().message;
 }
 
@@ -195,7 +195,7 @@ TEST(FuzzRegression, UrdfTreeWithoutCycleStillImports) {
     <joint name="k" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
       <limit lower="0" upper="1" velocity="1" effort="1"/></joint></robot>)",
                      {});
-  if (!r.ok() && r.error().code == Code::kFailedPrecondition) GTEST_SKIP() << "built without urdfdom";
+  ASSERT_TRUE(r.ok() || r.error().code != Code::kFailedPrecondition) << r.error().message;  // urdfdom is required
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->num_joints(), 2);
 }

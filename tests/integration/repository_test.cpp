@@ -161,8 +161,8 @@ TEST(ServiceRepository, ReadOnlyDirectoryGivesAClearErrorAndKeepsServing) {
 }
 
 TEST(ServiceRepository, PutRobotFromUrdfStoresTheImportedModel) {
-  std::ifstream in(shared_dir() + "/reference/urdf/ur5e.urdf");
-  if (!in) GTEST_SKIP() << "no " << shared_dir() << "/reference/urdf/ur5e.urdf";
+  std::ifstream in(urdf_file("ur5e.urdf"));
+  ASSERT_TRUE(in) << "cannot read " << urdf_file("ur5e.urdf");
   std::stringstream text;
   text << in.rdbuf();
   TempDir dir;
@@ -174,10 +174,6 @@ TEST(ServiceRepository, PutRobotFromUrdfStoresTheImportedModel) {
   req.mutable_urdf()->set_name("ur5e_from_urdf");
   v1::PutRobotResponse resp;
   const auto s = live->stub->PutRobot(&ctx, req, &resp);
-  if (s.error_code() == StatusCode::FAILED_PRECONDITION &&
-      s.error_message().find("no URDF support") != std::string::npos) {
-    GTEST_SKIP() << s.error_message();
-  }
   ASSERT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(resp.model().name(), "ur5e_from_urdf");
   EXPECT_EQ(resp.model().joints_size(), 6);

@@ -306,8 +306,8 @@ TEST_F(ReportBrowser, ScreenshotIsWritten) {
 
 int main(int argc, char** argv) {
   if (chromium().empty()) {
-    std::cout << "SKIPPED: chromium is not installed (scripts/install-deps.sh browser)\n";
-    return 77;
+    std::cout << "FAILED: chromium is not installed (scripts/install-deps.sh browser installs it)\n";
+    return 1;
   }
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();

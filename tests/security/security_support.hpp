@@ -30,11 +30,12 @@ struct Pki {
 };
 const Pki& pki();
 
-/// Skips the test when the PKI could not be generated (openssl missing) and says why.
-#define SLITHERS_REQUIRE_PKI()                                                      \
-  do {                                                                              \
-    if (!::slithers::testing::pki().error.empty())                                  \
-      GTEST_SKIP() << "test PKI unavailable: " << ::slithers::testing::pki().error; \
+/// Fails the test when the PKI could not be generated (openssl missing: scripts/install-deps.sh
+/// test installs it) and says why. A missing tool is a failure, never a skip.
+#define SLITHERS_REQUIRE_PKI()                                                    \
+  do {                                                                            \
+    ASSERT_TRUE(::slithers::testing::pki().error.empty())                         \
+        << "test PKI unavailable: " << ::slithers::testing::pki().error;          \
   } while (false)
 
 /// 127.0.0.1:0, quiet logs, replica "sec-test".

@@ -1,5 +1,7 @@
 #pragma once
-/// Test helpers: pose comparison on the group, seeded randomness, paths to shared data.
+/// Test helpers: pose comparison on the group, seeded randomness, paths to the repository's test
+/// data (tests/data: the reference URDFs; docs/reference: the paper's figures). Nothing outside
+/// the checkout is read (scripts/check-self-contained.sh guards this).
 
 #include <gtest/gtest.h>
 
@@ -13,8 +15,11 @@ namespace slithers::testing {
 
 inline constexpr std::uint32_t kSeed = 20241020;
 
-inline std::string shared_dir() { return SLITHERS_SHARED_DIR; }
 inline std::string source_dir() { return SLITHERS_SOURCE_DIR; }
+/// tests/data/urdf/<file>: the reference robot descriptions (with their licences).
+inline std::string urdf_file(const std::string& file) { return source_dir() + "/tests/data/urdf/" + file; }
+/// docs/reference/PAPER.md: the paper's setup and Table I as published.
+inline std::string paper_md() { return source_dir() + "/docs/reference/PAPER.md"; }
 
 /// ||Log(a^-1 b)|| <= tol, printing both sides on failure (manif isManifNear style).
 inline ::testing::AssertionResult se3_near(const lie::SE3& a, const lie::SE3& b, double tol) {

@@ -31,7 +31,7 @@ UrdfImportOptions chain(std::string base_link, std::string tip_link) {
   return o;
 }
 
-std::string urdf_path(const std::string& file) { return testing::shared_dir() + "/reference/urdf/" + file; }
+std::string urdf_path(const std::string& file) { return testing::urdf_file(file); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -337,7 +337,7 @@ TEST(UrdfImportRejects, MissingFileIsNotFound) {
 }
 
 TEST(UrdfImportRejects, DirectoryIsNotAFile) {
-  EXPECT_TRUE(fails_with(model::load_urdf(testing::shared_dir(), {}), Code::kInvalidArgument, {"is a directory"}));
+  EXPECT_TRUE(fails_with(model::load_urdf(testing::source_dir() + "/tests/data/urdf", {}), Code::kInvalidArgument, {"is a directory"}));
 }
 
 TEST(UrdfImportRejects, EmptyInput) {

@@ -33,7 +33,7 @@ using model::RobotModel;
 using model::UrdfImportOptions;
 
 std::string read_shared_urdf(const std::string& file) {
-  std::ifstream in(testing::shared_dir() + "/reference/urdf/" + file);
+  std::ifstream in(testing::urdf_file(file));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
