@@ -25,6 +25,7 @@ add_library(slithers_cli_lib STATIC
   cli/cli_common.cpp
   cli/json_syntax.cpp
   cli/progress.cpp
+  cli/plan_output.cpp
   cli/commands.cpp)
 target_include_directories(slithers_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(slithers_cli_lib

@@ -28,6 +28,7 @@ std::string exit_code_help() {
          "  6  invalid or missing local file (the message names the line)\n"
          "  7  server error (INTERNAL)\n"
          "  8  deadline exceeded\n"
+         "  9  plan-batch --fail-on-unconverged: a path has steps not converged in its steady state\n"
          "  130 interrupted (SIGINT/SIGTERM): the plans in flight were cancelled\n";
 }
 
@@ -283,6 +284,10 @@ void print_metrics(std::ostream& out, const metrics::Metrics& m, std::size_t ste
       fmt::format("{:.1f} / {:.1f} / {:.1f} us", m.mean_solve_us, m.median_solve_us, m.p99_solve_us));
   row("mean iterations per step", fmt::format("{:.2f}", m.mean_iterations));
   row("converged steps", fmt::format("{} of {}", m.converged_steps, steps));
+  row("not converged in steady state", m.steady_unconverged_steps == 0
+                                           ? std::string("0")
+                                           : fmt::format("{} (t >= {:g} s: the run is not ok)",
+                                                         m.steady_unconverged_steps, m.steady_start));
   row("bound violations", fmt::format("{}", m.bound_violations));
   auto triple = [&](std::string_view name, double v, double a, double j, std::string_view vu,
                     std::string_view au, std::string_view ju) {

@@ -28,6 +28,7 @@ enum ExitCode : int {
   kExitBadFile = 6,       ///< a local input file is missing or invalid (message names the line)
   kExitServerError = 7,   ///< the server failed (INTERNAL, UNKNOWN, ...)
   kExitTimeout = 8,       ///< deadline exceeded
+  kExitUnconverged = 9,   ///< plan-batch --fail-on-unconverged: steps not converged in a steady state
 };
 
 /// Text of the exit-code table for --help footers.

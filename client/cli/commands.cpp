@@ -21,6 +21,7 @@
 
 #include "cli_common.hpp"
 #include "json_syntax.hpp"
+#include "plan_output.hpp"
 #include "progress.hpp"
 #include "slithers/client/client.hpp"
 #include "slithers/convert/convert.hpp"
@@ -293,7 +294,7 @@ struct PlanFlags {
   std::string path_file;
   double duration = 20.0;
   double a = kNaN, b = kNaN;
-  double dt = 0.1;
+  double dt = kNaN;  ///< unset: a generated path's default sampling, a path file's own spacing
   std::string lambda_e, lambda_v, lambda_p, posture, start_u;
   // Defaults are the core planner's own (so that the CLI plans what the library plans).
   double lambda_j = optim::PlannerOptions{}.lambda_j;
@@ -308,13 +309,16 @@ struct PlanFlags {
 
 void add_planner_flags(CLI::App* cmd, PlanFlags& f) {
   cmd->add_option("--robot", f.robot, "Hosted robot to plan for (see `slithers robots`)")->required();
-  cmd->add_option("--dt", f.dt, "Step duration (s); also the sampling of a generated path")
-      ->capture_default_str()
+  cmd->add_option("--dt", f.dt,
+                  "Step duration (s): the sampling of a generated path (default 0.1), or the first step of a path "
+                  "file (default: the file's own spacing t1 - t0; later steps always follow the file's times)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--lambda-e", f.lambda_e, "Pose-error weights: 1 or 6 values [rx,ry,rz,x,y,z] (default 25)");
   cmd->add_option("--lambda-v", f.lambda_v, "Motion weights: 1 value or one per variable (default: core's)");
   cmd->add_option("--lambda-p", f.lambda_p, "Posture weights: 1 value or one per variable (default: core's)");
-  cmd->add_option("--posture", f.posture, "Home posture: 1 value or one per variable (default 0)");
+  cmd->add_option("--posture", f.posture,
+                  "Posture: 1 value or one per variable (default: the model's home posture, else the start "
+                  "state's joint positions with the base at rest)");
   cmd->add_option("--lambda-j", f.lambda_j, "Jerk weight")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--error-model", f.error_model, "Pose-error model")
       ->capture_default_str()
@@ -345,10 +349,11 @@ struct PlanSetup {
   std::optional<optim::State> start;
 };
 
-Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m) {
+/// `first_step`: the first step's duration when --dt is not given.
+Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, double first_step) {
   PlanSetup s;
   auto& o = s.options;
-  o.dt = f.dt;
+  o.dt = std::isnan(f.dt) ? first_step : f.dt;
   const int n = m.num_variables();
   if (!f.lambda_e.empty()) {
     auto v = parse_weights(f.lambda_e, "--lambda-e", 6, "rx,ry,rz,x,y,z");
@@ -384,6 +389,12 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m) 
     st.u = Eigen::Map<const Eigen::VectorXd>(u->data(), n);
     s.start = st;
   }
+  // The defaults the server would fill (posture from the model or the start), checked here so
+  // that a bad flag is named as the flag.
+  const optim::State start = s.start.value_or(optim::zero_state(m));
+  auto resolved = optim::resolve(o, m, &start);
+  if (!resolved) return cli_field_error(resolved.error());
+  s.options = std::move(resolved).value();
   return s;
 }
 
@@ -396,7 +407,7 @@ std::string status_counts(const std::map<std::string, std::size_t>& counts) {
 std::string trajectory_csv(const model::RobotModel& m, const std::vector<optim::StepResult>& steps) {
   std::ostringstream out;
   io::write_trajectory_header(out, m);
-  for (const auto& s : steps) io::write_trajectory_row(out, s);
+  for (const auto& s : steps) io::write_trajectory_row(out, s, m);
   return out.str();
 }
 
@@ -435,29 +446,32 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
   req.robot = f.robot;
   std::size_t total = 0;
   std::string path_label;
+  double first_step = path::kDefaultStepDuration;
   if (!f.path_file.empty()) {
     auto p = path::read_csv_file(f.path_file);
     if (!p) return report_file_error(p.error());
     req.poses = std::move(p).value();
     total = req.poses.size();
     path_label = f.path_file;
+    first_step = path::first_step_duration(req.poses);
   } else {
     client::GeneratedPath g;
     g.name = f.path_name;
     g.params.duration = f.duration;
-    g.params.dt = f.dt;
+    g.params.dt = std::isnan(f.dt) ? path::kDefaultStepDuration : f.dt;
     g.params.a = f.a;
     g.params.b = f.b;
-    total = static_cast<std::size_t>(std::max(0.0, std::round(f.duration / f.dt)));
+    total = static_cast<std::size_t>(std::max(0.0, std::round(f.duration / g.params.dt)));
     req.generator = g;
     path_label = f.path_name;
+    first_step = g.params.dt;
   }
   int rc = 0;
   auto c = ctx.connect(rc);
   if (!c) return rc;
   auto m = fetch_model(*c, f.robot);
   if (!m) return robot_error("plan", m.error(), f.robot, ctx.global.server);
-  auto setup = planner_setup(f, *m);
+  auto setup = planner_setup(f, *m, first_step);
   if (!setup) {
     std::cerr << "slithers: error: " << setup.error().message << "\n";
     return kExitUsage;
@@ -472,13 +486,16 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
   client::PlanHooks hooks;
   // Keep the steps only when a file needs them (a long path costs ~1 KB per step).
   hooks.keep_steps = !pf.csv.empty() || !pf.report.empty();
-  hooks.on_step = [&progress, &statuses](const optim::StepResult& s, const client::Attempt& a) {
+  StepReasons reasons(*m, f.steady_start);
+  hooks.on_step = [&progress, &statuses, &reasons](const optim::StepResult& s, const client::Attempt& a) {
     progress.step(s, a.replica);
     ++statuses[std::string(optim::to_string(s.status))];
+    reasons.add(s);
     return !interrupted();
   };
-  hooks.on_retry = [&progress, &statuses](const client::Attempt& next, const Error& why) {
+  hooks.on_retry = [&progress, &statuses, &reasons](const client::Attempt& next, const Error& why) {
     statuses.clear();
+    reasons.clear();
     progress.restart(next.number, fmt::format("{}: {}", code_name(why.code), why.message));
   };
   catch_interrupts();
@@ -490,11 +507,12 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
   }
   if (!r) {
     if (r.error().code == Code::kNotFound) return robot_error("plan", r.error(), f.robot, ctx.global.server);
-    return report_error("plan", r.error(), ctx.global.server);
+    return report_error("plan", cli_field_error(r.error()), ctx.global.server);
   }
   std::cout << fmt::format("planned {} steps of {} for robot '{}' on replica {} (attempt {}): {}\n",
                            r->steps_solved, path_label, f.robot, r->attempt.replica.empty() ? "?" : r->attempt.replica,
                            r->attempt.number, status_counts(statuses));
+  reasons.print(std::cout);
   int exit_code = kExitOk;
   if (!pf.csv.empty()) {
     if (Status s = write_text_file(pf.csv, trajectory_csv(*m, r->steps)); !s) {
@@ -526,6 +544,7 @@ struct BatchFlags {
   std::string path_dir, out_dir, summary;
   int parallel = 4;
   int path_retries = 2;
+  bool fail_on_unconverged = false;
 };
 
 struct BatchItem {
@@ -536,6 +555,7 @@ struct BatchItem {
   std::string replica;
   int attempts = 0;  ///< client-level attempts of the successful try
   std::size_t steps = 0;
+  std::size_t steady_unconverged = 0;  ///< steps of the steady window that did not converge
   double position_rmse = kNaN, rotation_rmse = kNaN;
   std::string message;
 };
@@ -584,7 +604,7 @@ int cmd_plan_batch(const Context& ctx, const BatchFlags& bf) {
   if (!c) return rc;
   auto m = fetch_model(*c, f.robot);
   if (!m) return robot_error("plan-batch", m.error(), f.robot, ctx.global.server);
-  auto setup = planner_setup(f, *m);
+  auto setup = planner_setup(f, *m, path::kDefaultStepDuration);
   if (!setup) {
     std::cerr << "slithers: error: " << setup.error().message << "\n";
     return kExitUsage;
@@ -626,6 +646,8 @@ int cmd_plan_batch(const Context& ctx, const BatchFlags& bf) {
       req.robot = f.robot;
       req.poses = item.poses;
       req.options = setup->options;
+      // Each file's first step lasts its own spacing unless --dt says otherwise.
+      if (std::isnan(f.dt)) req.options.dt = path::first_step_duration(item.poses);
       req.start = setup->start;
       req.steady_start = f.steady_start;
       req.max_steps_per_message = f.steps_per_message;
@@ -648,14 +670,20 @@ int cmd_plan_batch(const Context& ctx, const BatchFlags& bf) {
           item.replica = r->attempt.replica;
           item.attempts = r->attempt.number;
           item.steps = r->steps_solved;
+          item.steady_unconverged = r->metrics.steady_unconverged_steps;
           item.position_rmse = r->metrics.whole.position_rmse;
           item.rotation_rmse = r->metrics.whole.rotation_rmse;
-          item.message.clear();
-          progress.finished(true, fmt::format("ok     {} -> {}  {} steps  pos RMSE {:.3e} m  rot RMSE {:.3e} rad  "
-                                              "replica {}{}",
-                                              name, out.string(), item.steps, item.position_rmse, item.rotation_rmse,
+          item.message = item.steady_unconverged == 0
+                             ? std::string()
+                             : fmt::format("{} steps not converged in the steady state (t >= {:g} s)",
+                                           item.steady_unconverged, f.steady_start);
+          progress.finished(true, fmt::format("{} {} -> {}  {} steps  pos RMSE {:.3e} m  rot RMSE {:.3e} rad  "
+                                              "replica {}{}{}",
+                                              item.steady_unconverged == 0 ? "ok    " : "UNCONV", name, out.string(),
+                                              item.steps, item.position_rmse, item.rotation_rmse,
                                               item.replica.empty() ? "?" : item.replica,
-                                              item.attempts > 1 ? fmt::format(" (attempt {})", item.attempts) : ""));
+                                              item.attempts > 1 ? fmt::format(" (attempt {})", item.attempts) : "",
+                                              item.message.empty() ? "" : "  " + item.message));
         }
       } else {
         const Error& e = r.error();
@@ -683,35 +711,41 @@ int cmd_plan_batch(const Context& ctx, const BatchFlags& bf) {
   for (auto& t : threads) t.join();
   progress.finish();
 
-  std::size_t ok = 0;
+  std::size_t ok = 0, unconverged = 0;
   std::map<std::string, std::size_t> per_replica;
   for (auto& it : items)
     if (!it.ok && it.message.empty()) it.message = "not planned (interrupted)";
   for (const auto& it : items) {
     if (it.ok) {
       ++ok;
+      if (it.steady_unconverged > 0) ++unconverged;
       ++per_replica[it.replica.empty() ? "?" : it.replica];
     }
   }
-  std::cout << fmt::format("plan-batch: {} of {} paths planned, {} failed\n", ok, items.size(), items.size() - ok);
+  std::cout << fmt::format("plan-batch: {} of {} paths planned, {} failed; {} of the planned with steps not "
+                           "converged in the steady state\n",
+                           ok, items.size(), items.size() - ok, unconverged);
   if (!per_replica.empty()) {
     std::cout << "  by replica:";
     for (const auto& [rep, n] : per_replica) std::cout << fmt::format(" {}={}", rep, n);
     std::cout << "\n";
   }
-  for (const auto& it : items)
+  for (const auto& it : items) {
     if (!it.ok) std::cout << fmt::format("  FAILED {} after {} tries: {}\n", it.file.string(), it.tries, it.message);
+    if (it.ok && it.steady_unconverged > 0) std::cout << fmt::format("  UNCONV {}: {}\n", it.file.string(), it.message);
+  }
 
   if (!bf.summary.empty()) {
     std::ostringstream s;
-    s << "file,status,replica,attempts,tries,steps,position_rmse_m,rotation_rmse_rad,message\n";
+    s << "file,status,replica,attempts,tries,steps,position_rmse_m,rotation_rmse_rad,message,steady_unconverged\n";
     for (const auto& it : items) {
       std::string msg = it.message;
       std::replace(msg.begin(), msg.end(), '"', '\'');
       std::replace(msg.begin(), msg.end(), '\n', ' ');
-      s << fmt::format("{},{},{},{},{},{},{:.17g},{:.17g},\"{}\"\n", it.file.filename().string(),
-                       it.ok ? "ok" : "failed", it.replica, it.attempts, it.tries, it.steps, it.position_rmse,
-                       it.rotation_rmse, msg);
+      const char* status = !it.ok ? "failed" : (it.steady_unconverged > 0 ? "unconverged" : "ok");
+      s << fmt::format("{},{},{},{},{},{},{:.17g},{:.17g},\"{}\",{}\n", it.file.filename().string(), status,
+                       it.replica, it.attempts, it.tries, it.steps, it.position_rmse, it.rotation_rmse, msg,
+                       it.steady_unconverged);
     }
     if (Status st = write_text_file(bf.summary, s.str()); !st) {
       std::cerr << "slithers: error: --summary: " << st.error().message << "\n";
@@ -722,13 +756,16 @@ int cmd_plan_batch(const Context& ctx, const BatchFlags& bf) {
     std::cerr << "slithers: interrupted; paths not planned are listed as failed\n";
     return kExitInterrupted;
   }
-  return ok == items.size() ? kExitOk : kExitFailure;
+  if (ok != items.size()) return kExitFailure;
+  if (bf.fail_on_unconverged && unconverged > 0) return kExitUnconverged;
+  return kExitOk;
 }
 
 // ----- report -----
 
 struct ReportFlags {
   std::string csv, robot, model_file, output, path_label;
+  std::string start_u;  ///< the plan's start state (as `plan --start-u`), for the first step's bounds
   double dt = kNaN;
   double steady_start = 2.0;
 };
@@ -766,7 +803,21 @@ int cmd_report([[maybe_unused]] const Context& ctx, [[maybe_unused]] const Repor
     std::cerr << "slithers: error: " << rf.csv << ": no steps\n";
     return kExitBadFile;
   }
-  const auto metrics = metrics::compute(m, *steps, optim::zero_state(m), rf.steady_start);
+  optim::State start = optim::zero_state(m);
+  if (!rf.start_u.empty()) {
+    auto u = parse_list(rf.start_u, "--start-u");
+    if (!u) {
+      std::cerr << "slithers: error: " << u.error().message << "\n";
+      return kExitUsage;
+    }
+    if (static_cast<int>(u->size()) != m.num_variables()) {
+      std::cerr << fmt::format("slithers: error: --start-u: expected {} values (one per variable of {}), got {}\n",
+                               m.num_variables(), m.name, u->size());
+      return kExitUsage;
+    }
+    start.u = Eigen::Map<const Eigen::VectorXd>(u->data(), m.num_variables());
+  }
+  const auto metrics = metrics::compute(m, *steps, start, rf.steady_start);
   report::ReportSettings settings;
   settings.robot = m.name;
   settings.path = rf.path_label.empty() ? fs::path(rf.csv).filename().string() : rf.path_label;
@@ -897,6 +948,8 @@ int run(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
   batch->add_option("--summary", bf.summary, "Write a CSV with one line per path (status, replica, tries, RMSE)");
+  batch->add_flag("--fail-on-unconverged", bf.fail_on_unconverged,
+                  "Exit with code 9 when a planned path has steps not converged in the steady state");
 
   ReportFlags rf;
   auto* rep = app.add_subcommand("report", "Write the HTML report of a trajectory CSV written earlier");
@@ -907,6 +960,9 @@ int run(int argc, char** argv) {
   rep->add_option("--path-name", rf.path_label, "Name of the path shown in the report");
   rep->add_option("--dt", rf.dt, "Step duration (s) shown in the settings");
   rep->add_option("--steady-start", rf.steady_start, "Start (s) of the steady-state window")->capture_default_str();
+  rep->add_option("--start-u", rf.start_u,
+                  "The plan's start state, as given to `plan --start-u` (default all zero): the history of the "
+                  "first step's bound check");
 
   std::string service;
   auto* health = app.add_subcommand("health", "Check the server's health (exit 0 when SERVING)");

@@ -183,13 +183,18 @@ struct Totals {
   double solve_sum = 0.0;
   double iteration_sum = 0.0;
   std::size_t converged = 0;
+  std::size_t steady_unconverged = 0;
   std::size_t violations = 0;
 
-  void add(const optim::StepResult& s) {
+  void add(const optim::StepResult& s, bool steady) {
     solve_us.push_back(s.solve_time_us);
     solve_sum += s.solve_time_us;
     iteration_sum += s.iterations;
-    if (s.status == optim::StepStatus::kConverged) ++converged;
+    if (s.status == optim::StepStatus::kConverged) {
+      ++converged;
+    } else if (steady) {
+      ++steady_unconverged;
+    }
   }
 };
 
@@ -209,6 +214,7 @@ Metrics assemble(const model::RobotModel& model, const WindowAcc& whole, const W
     m.mean_iterations = totals.iteration_sum / static_cast<double>(n);
   }
   m.converged_steps = totals.converged;
+  m.steady_unconverged_steps = totals.steady_unconverged;
   m.bound_violations = totals.violations;
 
   // Table I aggregates, by variable name (built-in models: base_omega, base_v | base_vx, base_vy).
@@ -276,7 +282,7 @@ Metrics compute(const model::RobotModel& model, const std::vector<optim::StepRes
     const double rot = rotation_error(steps[k]);
     whole.add_errors(pos, rot);
     if (is_steady[k] != 0) steady.add_errors(pos, rot);
-    totals.add(steps[k]);
+    totals.add(steps[k], is_steady[k] != 0);
   }
 
   // Column i: d1 = velocity, d2 = acceleration, d3 = jerk (see the file comment).
@@ -347,7 +353,7 @@ void Accumulator::add(const optim::StepResult& step) {
   const double rot = rotation_error(step);
   s.whole.add_errors(pos, rot);
   if (steady) s.steady.add_errors(pos, rot);
-  s.totals.add(step);
+  s.totals.add(step, steady);
 
   const int nv = s.model.num_variables();
   const int nb = std::min(s.model.num_base(), nv);

@@ -153,6 +153,21 @@ Status validate(const RobotModel& m) {
   if (ortho > 1e-6 || R.determinant() < 0.0)
     return invalid_argument(fmt::format("home.rotation: must be a rotation matrix (|R^T R - I| = {}, det = {})",
                                         ortho, R.determinant()));
+  if (m.home_posture.size() != 0) {
+    if (m.home_posture.size() != m.num_variables()) {
+      return invalid_argument(fmt::format("home_posture: expected {} values (one per variable) or none, got {}",
+                                          m.num_variables(), m.home_posture.size()));
+    }
+    for (int i = 0; i < m.num_variables(); ++i) {
+      const Variable& v = m.variables[static_cast<std::size_t>(i)];
+      const Interval& iv = i < nb ? v.velocity : v.position;
+      const double x = m.home_posture(i);
+      if (!std::isfinite(x) || !iv.contains(x)) {
+        return invalid_argument(fmt::format("home_posture[{}] ({}): must be finite and within [{}, {}], got {}", i,
+                                            v.name, iv.lower, iv.upper, x));
+      }
+    }
+  }
   return {};
 }
 
@@ -194,7 +209,8 @@ const lie::Vec3 kUr5eMount{0.34, 0.0, 0.384};
 RobotModel husky_ur5e() {
   RobotModel m;
   m.name = "husky_ur5e";
-  m.description = "UR5e on a differential-drive (Husky) base, as in the SLITHERS paper";
+  m.description = "UR5e on a differential-drive (Husky) base, as in the SLITHERS paper (paper's bounds only: no "
+                  "joint velocity or acceleration limits)";
   m.base_kind = BaseKind::kDifferentialDrive;
   m.variables = {base_variable("base_omega", std::numbers::pi), base_variable("base_v", 5.0)};
   append_ur5e_arm(m, kUr5eMount);
@@ -204,7 +220,8 @@ RobotModel husky_ur5e() {
 RobotModel holonomic_ur5e() {
   RobotModel m;
   m.name = "holonomic_ur5e";
-  m.description = "UR5e on a holonomic base, as in the SLITHERS paper";
+  m.description = "UR5e on a holonomic base, as in the SLITHERS paper (paper's bounds only: no joint velocity or "
+                  "acceleration limits)";
   m.base_kind = BaseKind::kHolonomic;
   m.variables = {base_variable("base_omega", std::numbers::pi), base_variable("base_vx", 2.0),
                  base_variable("base_vy", 2.0)};
@@ -212,13 +229,64 @@ RobotModel holonomic_ur5e() {
   return m;
 }
 
-std::vector<std::string> builtin_model_names() { return {"husky_ur5e", "holonomic_ur5e"}; }
+namespace {
+
+/// The UR5e's own joint limits: positions +-2 pi (elbow +-pi, as Universal Robots' description
+/// limits it against self-collision), 180 deg/s = pi rad/s for every joint (UR5e datasheet;
+/// the same in tests/data/urdf/husky_ur5e.urdf), and 5 rad/s^2: the arm has torque limits, not
+/// acceleration limits; 5 rad/s^2 is the conservative value Universal Robots' MoveIt
+/// configuration uses for time parametrisation.
+void apply_ur5e_limits(RobotModel& m) {
+  for (int i = m.num_base(); i < m.num_variables(); ++i) {
+    Variable& v = m.variables[static_cast<std::size_t>(i)];
+    const double range = v.name == "elbow" ? std::numbers::pi : 2.0 * std::numbers::pi;
+    v.position = {-range, range};
+    v.velocity = {-std::numbers::pi, std::numbers::pi};
+    v.max_acceleration = 5.0;
+  }
+}
+
+}  // namespace
+
+std::string_view builtin_limits_note() noexcept {
+  return "UR5e joints: position +-2 pi rad (elbow +-pi), velocity +-pi rad/s (datasheet 180 deg/s), "
+         "acceleration 5 rad/s^2 (Universal Robots' MoveIt configuration); Husky base: v +-1 m/s "
+         "(datasheet), omega +-2 rad/s, accelerations 3 m/s^2 and 6 rad/s^2 (Clearpath husky_control); "
+         "holonomic base: the paper's velocity bounds, no acceleration limit";
+}
+
+RobotModel husky_ur5e_limits() {
+  RobotModel m = husky_ur5e();
+  m.name = "husky_ur5e_limits";
+  m.description = "UR5e on a Husky base with the manufacturers' joint and base limits";
+  m.variables[0].velocity = {-2.0, 2.0};
+  m.variables[0].max_acceleration = 6.0;
+  m.variables[1].velocity = {-1.0, 1.0};
+  m.variables[1].max_acceleration = 3.0;
+  apply_ur5e_limits(m);
+  return m;
+}
+
+RobotModel holonomic_ur5e_limits() {
+  RobotModel m = holonomic_ur5e();
+  m.name = "holonomic_ur5e_limits";
+  m.description = "UR5e on a holonomic base (paper's base bounds) with the UR5e's own joint limits";
+  apply_ur5e_limits(m);
+  return m;
+}
+
+std::vector<std::string> builtin_model_names() {
+  return {"husky_ur5e", "holonomic_ur5e", "husky_ur5e_limits", "holonomic_ur5e_limits"};
+}
 
 Result<RobotModel> builtin_model(std::string_view name) {
   if (name == "husky_ur5e") return husky_ur5e();
   if (name == "holonomic_ur5e") return holonomic_ur5e();
+  if (name == "husky_ur5e_limits") return husky_ur5e_limits();
+  if (name == "holonomic_ur5e_limits") return holonomic_ur5e_limits();
   return Error{Code::kNotFound, fmt::format("robot '{}': no built-in model of that name (built-ins: husky_ur5e, "
-                                            "holonomic_ur5e)", name)};
+                                            "holonomic_ur5e, husky_ur5e_limits, holonomic_ur5e_limits)",
+                                            name)};
 }
 
 Result<std::shared_ptr<const RobotModel>> make_shared_model(RobotModel model) {

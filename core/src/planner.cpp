@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -52,9 +53,28 @@ std::string_view to_string(StepStatus s) noexcept {
   return "unknown";
 }
 
+std::string_view to_string(LimitKind k) noexcept {
+  switch (k) {
+    case LimitKind::kPosition: return "position";
+    case LimitKind::kVelocity: return "velocity";
+    case LimitKind::kAcceleration: return "acceleration";
+  }
+  return "unknown";
+}
+
+Result<LimitKind> parse_limit_kind(std::string_view text) {
+  for (const auto k : {LimitKind::kPosition, LimitKind::kVelocity, LimitKind::kAcceleration}) {
+    if (text == to_string(k)) return k;
+  }
+  return invalid_argument(fmt::format("limit kind: expected position, velocity or acceleration, got '{}'", text));
+}
+
 namespace {
 
 constexpr double kDefaultPostureWeight = 0.3;
+/// A value within this (relative) of a bound is at it; beyond it, outside.
+constexpr double kBoundTolerance = 1e-9;
+double bound_slack(double bound) { return kBoundTolerance * (1.0 + std::abs(bound)); }
 /// Default headroom weight on a holonomic base's linear velocities (measured: with it, the
 /// holonomic vertical helix, whose 2.5 m/s exceeds either axis' 2 m/s, turns the base so that
 /// both axes share the speed instead of saturating one and losing the path).
@@ -71,7 +91,7 @@ Status check_weights(const Eigen::VectorXd& w, int n, const char* field) {
 
 }  // namespace
 
-Result<PlannerOptions> resolve(const PlannerOptions& in, const model::RobotModel& model) {
+Result<PlannerOptions> resolve(const PlannerOptions& in, const model::RobotModel& model, const State* start) {
   PlannerOptions o = in;
   const int n = model.num_variables();
   const int nb = model.num_base();
@@ -97,7 +117,20 @@ Result<PlannerOptions> resolve(const PlannerOptions& in, const model::RobotModel
     o.lambda_p = Eigen::VectorXd::Constant(n, kDefaultPostureWeight);
   }
   if (auto s = check_weights(o.lambda_p, n, "lambda_p"); !s) return s.error();
-  if (o.posture.size() == 0) o.posture = Eigen::VectorXd::Zero(n);
+  if (o.posture.size() == 0) {
+    // The model's own home posture; else where the arm starts (base at rest), inside the limits.
+    if (model.home_posture.size() == n) {
+      o.posture = model.home_posture;
+    } else {
+      o.posture = Eigen::VectorXd::Zero(n);
+      if (start != nullptr && start->u.size() == n) o.posture.tail(n - nb) = start->u.tail(n - nb);
+      for (int i = 0; i < n; ++i) {
+        const auto& v = model.variables[static_cast<std::size_t>(i)];
+        const model::Interval& iv = i < nb ? v.velocity : v.position;
+        if (std::isfinite(o.posture(i))) o.posture(i) = std::clamp(o.posture(i), iv.lower, iv.upper);
+      }
+    }
+  }
   if (o.posture.size() != n)
     return invalid_argument(fmt::format("options.posture: expected {} values, got {}", n, o.posture.size()));
   for (int i = 0; i < n; ++i) {
@@ -137,30 +170,47 @@ Status validate(const State& s, const model::RobotModel& model, std::string_view
   if ((R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
     return invalid_argument(fmt::format("{}.base_pose: rotation is not orthonormal", field));
   for (int i = 0; i < n; ++i) {
-    const auto& v = model.variables[static_cast<std::size_t>(i)];
-    const model::Interval& iv = i < model.num_base() ? v.velocity : v.position;
-    if (!std::isfinite(s.u(i)))
-      return invalid_argument(fmt::format("{}.u[{}] ({}): must be finite, got {}", field, i, v.name, s.u(i)));
-    if (!iv.contains(s.u(i), 1e-9 * (1.0 + std::abs(s.u(i)))))
-      return invalid_argument(fmt::format("{}.u[{}] ({}): {} is outside its bounds [{}, {}]", field, i, v.name,
-                                          s.u(i), iv.lower, iv.upper));
+    if (!std::isfinite(s.u(i))) {
+      return invalid_argument(fmt::format("{}.u[{}] ({}): must be finite, got {}", field, i,
+                                          model.variables[static_cast<std::size_t>(i)].name, s.u(i)));
+    }
   }
   return {};
 }
 
+std::vector<StateExcess> state_excess(const State& s, const model::RobotModel& model) {
+  std::vector<StateExcess> out;
+  const int nb = model.num_base();
+  for (int i = 0; i < s.u.size() && i < model.num_variables(); ++i) {
+    const auto& v = model.variables[static_cast<std::size_t>(i)];
+    const bool base = i < nb;
+    const model::Interval& iv = base ? v.velocity : v.position;
+    const double x = s.u(i);
+    const LimitKind kind = base ? LimitKind::kVelocity : LimitKind::kPosition;
+    if (x > iv.upper + bound_slack(iv.upper)) out.push_back({i, kind, x - iv.upper});
+    if (x < iv.lower - bound_slack(iv.lower)) out.push_back({i, kind, x - iv.lower});
+  }
+  return out;
+}
+
 namespace {
 
-/// [lo, hi] intersected with [a, b]; if they do not meet, the point of [lo, hi] nearest [a, b]
-/// (the variable's own bounds win over rate bounds derived from a history outside them).
-void intersect(double& lo, double& hi, double a, double b) {
+/// [lo, hi] intersected with [a, b] (a bound of kind k); if they do not meet, the point of
+/// [lo, hi] nearest [a, b]: the rate bounds of a history outside [a, b] are kept, so the step
+/// moves back towards [a, b] as fast as they allow. klo/khi: which limit made each side.
+void intersect(double& lo, double& hi, LimitKind& klo, LimitKind& khi, double a, double b, LimitKind k) {
   const double nlo = std::max(lo, a), nhi = std::min(hi, b);
   if (nlo <= nhi) {
+    if (a > lo) klo = k;
+    if (b < hi) khi = k;
     lo = nlo;
     hi = nhi;
   } else if (a > hi) {
     lo = hi;
+    klo = khi;
   } else {
     hi = lo;
+    khi = klo;
   }
 }
 
@@ -175,8 +225,12 @@ struct StepPlanner::Impl {
   lie::Vec6 multiplier = lie::Vec6::Zero();
   detail::StepProblem problem;
   int step_index = 0;
+  /// Which limit made each side of the last box (bounds()).
+  std::array<LimitKind, model::kMaxVariables> lower_kind{}, upper_kind{};
+  /// The state the next step starts from was outside its bounds (start or measured state).
+  std::vector<StateExcess> pending_excess;
 
-  Box bounds(double h) const {
+  Box bounds(double h) {
     const model::RobotModel& m = *model;
     const int n = m.num_variables(), nb = m.num_base();
     Box box{VecN(n), VecN(n)};
@@ -185,20 +239,23 @@ struct StepPlanner::Impl {
       const auto& v = m.variables[static_cast<std::size_t>(i)];
       const double u1 = state.u(i);
       double lo = -model::kInf, hi = model::kInf;
+      LimitKind& klo = lower_kind[static_cast<std::size_t>(i)];
+      LimitKind& khi = upper_kind[static_cast<std::size_t>(i)];
+      klo = khi = LimitKind::kAcceleration;
       if (i < nb) {
         if (std::isfinite(v.max_acceleration)) {
           lo = u1 - v.max_acceleration * h;
           hi = u1 + v.max_acceleration * h;
         }
-        intersect(lo, hi, v.velocity.lower, v.velocity.upper);
+        intersect(lo, hi, klo, khi, v.velocity.lower, v.velocity.upper, LimitKind::kVelocity);
       } else {
         const double qd1 = (u1 - u2(i)) / hp;  // last joint velocity
         if (std::isfinite(v.max_acceleration)) {
           lo = u1 + h * (qd1 - v.max_acceleration * h);
           hi = u1 + h * (qd1 + v.max_acceleration * h);
         }
-        intersect(lo, hi, u1 + h * v.velocity.lower, u1 + h * v.velocity.upper);
-        intersect(lo, hi, v.position.lower, v.position.upper);
+        intersect(lo, hi, klo, khi, u1 + h * v.velocity.lower, u1 + h * v.velocity.upper, LimitKind::kVelocity);
+        intersect(lo, hi, klo, khi, v.position.lower, v.position.upper, LimitKind::kPosition);
       }
       box.lower(i) = lo;
       box.upper(i) = hi;
@@ -274,6 +331,15 @@ struct StepPlanner::Impl {
     r.rotation_error = lie::so3_angle(goal.rotation(), r.world_T_ee.rotation());
     r.iterations = sol.iterations;
     r.status = sol.status;
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (std::isfinite(p.lower(i)) && sol.u(i) <= p.lower(i) + bound_slack(p.lower(i)))
+        r.active_bounds.push_back({i, lower_kind[k], false});
+      if (std::isfinite(p.upper(i)) && sol.u(i) >= p.upper(i) - bound_slack(p.upper(i)))
+        r.active_bounds.push_back({i, upper_kind[k], true});
+    }
+    r.start_outside = std::move(pending_excess);
+    pending_excess.clear();
 
     u3 = u2;
     u2 = u1;
@@ -295,15 +361,16 @@ Result<StepPlanner> StepPlanner::create(std::shared_ptr<const model::RobotModel>
                                         const State& start) {
   if (!model) return invalid_argument("model: missing");
   if (auto s = model::validate(*model); !s) return s.error();
-  auto resolved = resolve(options, *model);
-  if (!resolved) return resolved.error();
   if (auto s = validate(start, *model); !s) return s.error();
+  auto resolved = resolve(options, *model, &start);
+  if (!resolved) return resolved.error();
   auto impl = std::make_unique<Impl>();
   impl->model = std::move(model);
   impl->options = std::move(resolved).value();
   impl->state = start;
   impl->u2 = start.u;
   impl->u3 = start.u;
+  impl->pending_excess = state_excess(start, *impl->model);
   impl->problem.model = impl->model.get();
   impl->problem.error_model = impl->options.error_model;
   impl->problem.weights = impl->options.lambda_e;
@@ -319,13 +386,13 @@ StepResult StepPlanner::step(const lie::SE3& world_T_goal, double t, double dt) 
 Status StepPlanner::set_measured_state(const State& measured) {
   if (auto s = validate(measured, *impl_->model, "measured"); !s) return s;
   impl_->state = measured;
+  impl_->pending_excess = state_excess(measured, *impl_->model);
   return {};
 }
 
 const State& StepPlanner::state() const { return impl_->state; }
 const model::RobotModel& StepPlanner::model() const { return *impl_->model; }
 const PlannerOptions& StepPlanner::options() const { return impl_->options; }
-Box StepPlanner::next_step_bounds(double dt) const { return impl_->bounds(dt > 0.0 ? dt : impl_->options.dt); }
 
 Result<PlanSummary> plan(std::shared_ptr<const model::RobotModel> model, const path::Path& path,
                          const PlannerOptions& options, const State& start, const StepCallback& on_step) {

@@ -130,9 +130,70 @@ class RowReader {
     return {q.toRotationMatrix(), lie::Vec3(v[0], v[1], v[2])};
   }
 
+  /// `active_bounds` (trajectory_csv.hpp), if the file has the column.
+  std::vector<optim::ActiveBound> active_bounds(const model::RobotModel& model) {
+    std::vector<optim::ActiveBound> out;
+    items(model, [&](std::size_t c, int variable, optim::LimitKind kind, std::string_view last) {
+      if (last != "lower" && last != "upper") {
+        fail(c, fmt::format("expected lower or upper after the limit kind, got '{}'", last));
+        return;
+      }
+      out.push_back({variable, kind, last == "upper"});
+    });
+    return out;
+  }
+
+  /// `start_outside` (trajectory_csv.hpp), if the file has the column.
+  std::vector<optim::StateExcess> state_excess(const model::RobotModel& model) {
+    std::vector<optim::StateExcess> out;
+    items(model, [&](std::size_t c, int variable, optim::LimitKind kind, std::string_view last) {
+      double v = 0.0;
+      const auto [ptr, ec] = std::from_chars(last.data(), last.data() + last.size(), v);
+      if (last.empty() || ec != std::errc() || ptr != last.data() + last.size() || !std::isfinite(v)) {
+        fail(c, fmt::format("expected a finite amount after the limit kind, got '{}'", last));
+        return;
+      }
+      out.push_back({variable, kind, v});
+    });
+    return out;
+  }
+
+  bool has_more() const { return next_ < fields_.size(); }
+
   const std::optional<Error>& error() const { return error_; }
 
  private:
+  /// Splits the next field into `<variable>:<kind>:<last>` items joined by ';'.
+  template <typename F>
+  void items(const model::RobotModel& model, F&& each) {
+    const std::size_t c = next_++;
+    if (error_) return;
+    std::string_view f = fields_[c];
+    while (!f.empty() && !error_) {
+      const std::size_t end = std::min(f.find(';'), f.size());
+      const std::string_view item = f.substr(0, end);
+      f.remove_prefix(std::min(end + 1, f.size()));
+      const std::size_t a = item.find(':');
+      const std::size_t b = a == std::string_view::npos ? a : item.find(':', a + 1);
+      if (b == std::string_view::npos) {
+        fail(c, fmt::format("expected <variable>:<kind>:<value>, got '{}'", item));
+        return;
+      }
+      const std::string_view name = item.substr(0, a);
+      const int variable = model.index_of(name);
+      if (variable < 0) {
+        fail(c, fmt::format("unknown variable '{}' of model '{}'", name, model.name));
+        return;
+      }
+      auto kind = optim::parse_limit_kind(item.substr(a + 1, b - a - 1));
+      if (!kind) {
+        fail(c, kind.error().message);
+        return;
+      }
+      each(c, variable, *kind, item.substr(b + 1));
+    }
+  }
+
   void fail(std::size_t column, const std::string& what) {
     error_ = invalid_argument(fmt::format("{}:{}: column {} ({}): {}", source_, line_, column + 1, names_[column], what));
   }
@@ -157,16 +218,51 @@ std::vector<std::string> trajectory_columns(const model::RobotModel& model) {
   return cols;
 }
 
+namespace {
+
+/// Columns appended after `status` (trajectory_csv.hpp); a file may end before them.
+constexpr std::array<std::string_view, 2> kLimitColumns = {"active_bounds", "start_outside"};
+
+std::string variable_name(const model::RobotModel* model, int i) {
+  if (model != nullptr && i >= 0 && i < model->num_variables()) return model->variables[static_cast<std::size_t>(i)].name;
+  return fmt::format("u{}", i);
+}
+
+}  // namespace
+
+std::string format_active_bounds(const std::vector<optim::ActiveBound>& bounds, const model::RobotModel* model) {
+  std::string out;
+  for (const auto& b : bounds) {
+    if (!out.empty()) out += ';';
+    out += fmt::format("{}:{}:{}", variable_name(model, b.variable), optim::to_string(b.kind),
+                       b.upper ? "upper" : "lower");
+  }
+  return out;
+}
+
+std::string format_state_excess(const std::vector<optim::StateExcess>& excess, const model::RobotModel* model) {
+  std::string out;
+  for (const auto& x : excess) {
+    if (!out.empty()) out += ';';
+    std::array<char, 32> buf{};
+    const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x.amount, std::chars_format::general, 17);
+    out += fmt::format("{}:{}:{}", variable_name(model, x.variable), optim::to_string(x.kind),
+                       std::string_view(buf.data(), static_cast<std::size_t>(res.ptr - buf.data())));
+  }
+  return out;
+}
+
 void write_trajectory_header(std::ostream& out, const model::RobotModel& model) {
   const auto cols = trajectory_columns(model);
   for (std::size_t i = 0; i < cols.size(); ++i) {
     if (i > 0) out << ',';
     out << cols[i];
   }
+  for (const auto c : kLimitColumns) out << ',' << c;
   out << '\n';
 }
 
-void write_trajectory_row(std::ostream& out, const optim::StepResult& step) {
+void write_trajectory_row(std::ostream& out, const optim::StepResult& step, const model::RobotModel& model) {
   out << step.step << ',';
   put_number(out, step.t);
   put_pose(out, step.world_T_base);
@@ -180,7 +276,9 @@ void write_trajectory_row(std::ostream& out, const optim::StepResult& step) {
     out << ',';
     put_number(out, x);
   }
-  out << ',' << step.iterations << ',' << optim::to_string(step.status) << '\n';
+  out << ',' << step.iterations << ',' << optim::to_string(step.status);
+  out << ',' << format_active_bounds(step.active_bounds, &model) << ',' << format_state_excess(step.start_outside, &model)
+      << '\n';
 }
 
 Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const model::RobotModel& model,
@@ -231,6 +329,8 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
     s.solve_time_us = row.number();
     s.iterations = row.count();
     s.status = row.status();
+    if (row.has_more() && header_names[names.size()] == kLimitColumns[0]) s.active_bounds = row.active_bounds(model);
+    if (row.has_more() && header_names[names.size() + 1] == kLimitColumns[1]) s.start_outside = row.state_excess(model);
     if (row.error()) return *row.error();
     out.push_back(std::move(s));
   }

@@ -316,7 +316,7 @@ Status ModelRepository::remove(const std::string& name) {
   {
     std::shared_lock lock(mu_);
     const auto it = models_.find(name);
-    if (it == models_.end()) return Error{Code::kNotFound, fmt::format("name: no hosted robot '{}'", name)};
+    if (it == models_.end()) return not_found_robot(name, "name");
     if (it->second.builtin) {
       return Error{Code::kFailedPrecondition, fmt::format("name: '{}' is a built-in model and cannot be deleted", name)};
     }

@@ -1,7 +1,6 @@
 #include "slithers/server/requests.hpp"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,10 +22,9 @@ Result<std::shared_ptr<const model::RobotModel>> resolve_robot(const ModelReposi
       *label = req.robot_name();
       if (auto s = convert::validate_model_name(req.robot_name(), field("robot_name")); !s) return s.error();
       auto e = repo.get(req.robot_name());
-      if (!e) {
-        return Error{Code::kNotFound, fmt::format("{}: no hosted robot '{}' (hosted: {})", field("robot_name"),
-                                                  req.robot_name(), fmt::join(repo.names(), ", "))};
-      }
+      // The hosted names are never listed: a caller learns of other models only from
+      // ListRobots, and the message stays short however many models there are.
+      if (!e) return not_found_robot(req.robot_name(), field("robot_name"));
       return e->model;
     }
     case Request::kModel: {
@@ -95,12 +93,6 @@ Result<PlanJob> prepare_plan(const ModelRepository& repo, std::size_t max_path_l
   if (!m) return std::move(m).error();
   job.model = std::move(m).value();
   if (!req.has_path()) return invalid_argument("path: required: set poses (explicit timed poses) or generator");
-  auto opts = convert::options_from_proto(req.options(), *job.model, "options", convert::default_dt(req.path()));
-  if (!opts) return std::move(opts).error();
-  job.options = std::move(opts).value();
-  auto path = convert::path_from_proto(req.path(), job.options.dt, max_path_length, "path");
-  if (!path) return std::move(path).error();
-  job.path = std::move(path).value();
   if (req.has_start()) {
     auto st = convert::state_from_proto(req.start(), *job.model, "start");
     if (!st) return std::move(st).error();
@@ -108,17 +100,21 @@ Result<PlanJob> prepare_plan(const ModelRepository& repo, std::size_t max_path_l
   } else {
     job.start = optim::zero_state(*job.model);
   }
+  auto opts = convert::options_from_proto(req.options(), *job.model, "options", convert::default_dt(req.path()),
+                                          &job.start);
+  if (!opts) return std::move(opts).error();
+  job.options = std::move(opts).value();
+  auto path = convert::path_from_proto(req.path(), job.options.dt, max_path_length, "path");
+  if (!path) return std::move(path).error();
+  job.path = std::move(path).value();
   if (req.has_steady_start()) {
     if (!std::isfinite(req.steady_start()) || req.steady_start() < 0.0) {
       return invalid_argument(fmt::format("steady_start: must be finite and >= 0 (s), got {}", req.steady_start()));
     }
     job.steady_start = req.steady_start();
   }
-  if (req.max_steps_per_message() > kMaxStepsPerMessage) {
-    return invalid_argument(fmt::format("max_steps_per_message: at most {}, got {}", kMaxStepsPerMessage,
-                                        req.max_steps_per_message()));
-  }
-  job.batch = std::max<std::uint32_t>(1, req.max_steps_per_message());
+  // Capped, as the proto says: a larger batch is a throughput hint, not an error.
+  job.batch = std::clamp<std::uint32_t>(req.max_steps_per_message(), 1, kMaxStepsPerMessage);
   return job;
 }
 
@@ -129,15 +125,16 @@ Result<TrackSetup> prepare_track(const ModelRepository& repo, const v1::TrackSta
   auto m = resolve_robot(repo, start, "start", &setup.robot);
   if (!m) return std::move(m).error();
   setup.model = std::move(m).value();
-  auto opts = convert::options_from_proto(start.options(), *setup.model, "start.options", 0.1);
-  if (!opts) return std::move(opts).error();
-  setup.options = std::move(opts).value();
   setup.start = optim::zero_state(*setup.model);
   if (start.has_start()) {
     auto parsed = convert::state_from_proto(start.start(), *setup.model, "start.start");
     if (!parsed) return std::move(parsed).error();
     setup.start = std::move(parsed).value();
   }
+  auto opts = convert::options_from_proto(start.options(), *setup.model, "start.options",
+                                          path::kDefaultStepDuration, &setup.start);
+  if (!opts) return std::move(opts).error();
+  setup.options = std::move(opts).value();
   return setup;
 }
 

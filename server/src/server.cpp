@@ -547,7 +547,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
       h = goal.dt();
     }
     if (goal.has_measured()) {
-      auto measured = convert::state_from_proto(goal.measured(), planner_->model(), field + ".measured", false);
+      auto measured = convert::state_from_proto(goal.measured(), planner_->model(), field + ".measured");
       if (!measured) return std::move(measured).error();
       if (auto s = planner_->set_measured_state(*measured); !s) {
         return convert::prefix_error(s.error(), field + ".measured", "measured");
@@ -628,10 +628,7 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     }
     auto e = shared_.repo->get(req->name());
     if (!e) {
-      return finish_unary(ctx, "GetRobot", req->name(), t0,
-                          to_grpc_status(Error{Code::kNotFound, fmt::format("name: no hosted robot '{}' (hosted: {})",
-                                                                            req->name(),
-                                                                            fmt::join(shared_.repo->names(), ", "))}));
+      return finish_unary(ctx, "GetRobot", req->name(), t0, to_grpc_status(not_found_robot(req->name(), "name")));
     }
     *resp->mutable_model() = convert::to_proto(*e->model);
     resp->set_builtin(e->builtin);

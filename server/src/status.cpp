@@ -2,6 +2,17 @@
 
 namespace slithers::server {
 
+std::string bounded_status_message(std::string message) {
+  if (message.size() <= kMaxStatusMessageBytes) return message;
+  static constexpr std::string_view kMark = "... [truncated]";
+  std::size_t keep = kMaxStatusMessageBytes - kMark.size();
+  // Cut at a UTF-8 character boundary (never inside a multi-byte sequence).
+  while (keep > 0 && (static_cast<unsigned char>(message[keep]) & 0xC0U) == 0x80U) --keep;
+  message.resize(keep);
+  message += kMark;
+  return message;
+}
+
 grpc::Status to_grpc_status(const Error& error) {
   grpc::StatusCode code = grpc::StatusCode::INTERNAL;
   switch (error.code) {
@@ -18,7 +29,7 @@ grpc::Status to_grpc_status(const Error& error) {
     case Code::kUnavailable: code = grpc::StatusCode::UNAVAILABLE; break;
     case Code::kUnauthenticated: code = grpc::StatusCode::UNAUTHENTICATED; break;
   }
-  return {code, error.message};
+  return {code, bounded_status_message(error.message)};
 }
 
 grpc::Status to_grpc_status(const Status& status) {

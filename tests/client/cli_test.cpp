@@ -183,9 +183,10 @@ TEST_F(CliTest, InvalidModelFilesExitSix) {
 }
 
 TEST_F(CliTest, ServerSideValidationExitsFive) {
-  const auto r = cli({"plan", "--robot", "husky_ur5e", "--path", "sine", "--duration", "1", "--lambda-e", "-1"});
+  // A path shorter than one step: only the server's generator knows.
+  const auto r = cli({"plan", "--robot", "husky_ur5e", "--path", "sine", "--duration", "0.05"});
   EXPECT_EQ(r.exit_code, kRejected) << r.err;
-  EXPECT_TRUE(contains(r.err, "lambda_e")) << r.err;
+  EXPECT_TRUE(contains(r.err, "path.generator")) << r.err;
   EXPECT_TRUE(contains(r.err, "INVALID_ARGUMENT")) << r.err;
   const auto builtin = cli({"robot", "delete", "husky_ur5e"});
   EXPECT_EQ(builtin.exit_code, kRejected) << builtin.err;
@@ -222,6 +223,7 @@ TEST_F(CliTest, PlanWritesTheTrajectoryCsvAndPrintsTheMetrics) {
   const std::string header = text.substr(0, text.find('\n'));
   std::string expected_header;
   for (const auto& col : io::trajectory_columns(m)) expected_header += (expected_header.empty() ? "" : ",") + col;
+  expected_header += ",active_bounds,start_outside";
   EXPECT_EQ(header, expected_header);
   EXPECT_EQ(header.rfind("step,t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,base_omega,base_v,"
                          "shoulder_pan,shoulder_lift,elbow,wrist_1,wrist_2,wrist_3,ee_x",
@@ -257,6 +259,61 @@ TEST_F(CliTest, PlanOfAPathFile) {
   EXPECT_EQ(steps->size(), 20u);
 }
 
+TEST_F(CliTest, APathFilesFirstStepLastsItsOwnSpacing) {
+  auto p = path::generate("sine", {4.0, 0.2});
+  ASSERT_TRUE(p.ok());
+  std::ostringstream ss;
+  path::write_csv(ss, *p);
+  const std::string file = tmp_.file("sine_02.csv");
+  write_file(file, ss.str());
+  const auto plan_csv = [&](const std::vector<std::string>& extra, const std::string& out) {
+    std::vector<std::string> args{"plan", "--robot", "husky_ur5e", "--path-file", file, "--csv", out, "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = cli(args);
+    EXPECT_EQ(r.exit_code, kOk) << r.err;
+    std::istringstream in(read_file(out));
+    return io::read_trajectory(in, model::husky_ur5e(), out).value();
+  };
+  const auto unset = plan_csv({}, tmp_.file("unset.csv"));
+  const auto dt02 = plan_csv({"--dt", "0.2"}, tmp_.file("dt02.csv"));
+  const auto dt01 = plan_csv({"--dt", "0.1"}, tmp_.file("dt01.csv"));
+  ASSERT_EQ(unset.size(), dt02.size());
+  for (std::size_t i = 0; i < unset.size(); ++i) EXPECT_EQ(unset[i].u, dt02[i].u) << "step " << i;
+  EXPECT_NE(unset[0].world_T_base.translation(), dt01[0].world_T_base.translation());
+  EXPECT_TRUE(contains(cli({"plan", "--help"}).out, "the file's own spacing"));
+}
+
+TEST_F(CliTest, AModelWhoseZeroIsOutsideItsLimitsPlansWithoutAPosture) {
+  model::RobotModel m = model::husky_ur5e();
+  m.name = "elbow_limited";
+  m.variables[4].position = {0.5, 2.5};  // elbow: zero is outside
+  const std::string file = tmp_.file("elbow_limited.json");
+  write_file(file, convert::model_to_json(convert::to_proto(m)));
+  ASSERT_EQ(cli({"robot", "put", file}).exit_code, kOk);
+  const auto r = cli({"plan", "--robot", "elbow_limited", "--path", "sine", "--duration", "2", "--start-u",
+                      "0,0,0,0,1.2,0,0,0", "-q"});
+  EXPECT_EQ(r.exit_code, kOk) << r.err;
+  // A bad posture is named as the flag, not as the proto field.
+  const auto bad = cli({"plan", "--robot", "elbow_limited", "--path", "sine", "--duration", "2", "--posture",
+                        "0,0,0,0,0,0,0,0", "-q"});
+  EXPECT_EQ(bad.exit_code, kUsage) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "--posture[4] (elbow)")) << bad.err;
+  EXPECT_FALSE(contains(bad.err, "options.")) << bad.err;
+}
+
+TEST_F(CliTest, PlanSaysWhyStepsDidNotConverge) {
+  const std::string csv = tmp_.file("limits.csv");
+  const auto r = cli({"plan", "--robot", "husky_ur5e_limits", "--path", "sine", "--duration", "4", "--csv", csv, "-q"});
+  ASSERT_EQ(r.exit_code, kOk) << r.err;
+  EXPECT_TRUE(contains(r.out, "steps not converged, by reason:")) << r.out;
+  EXPECT_TRUE(contains(r.out, "at bounds: base_v:velocity:upper")) << r.out;
+  EXPECT_TRUE(contains(r.out, "not converged in steady state")) << r.out;
+  std::istringstream in(read_file(csv));
+  const auto steps = io::read_trajectory(in, model::husky_ur5e_limits(), csv);
+  ASSERT_TRUE(steps.ok()) << steps.error().message;
+  EXPECT_FALSE(steps->front().active_bounds.empty()) << "the first step drives at its bound";
+}
+
 TEST_F(CliTest, HealthExitsZeroWhenServing) {
   const auto r = cli({"health"});
   EXPECT_EQ(r.exit_code, kOk) << r.err;
@@ -267,7 +324,7 @@ TEST_F(CliTest, HealthExitsZeroWhenServing) {
 }
 
 TEST_F(CliTest, RobotImportLocallyAndThroughTheServer) {
-  const std::string urdf = shared_dir() + "/reference/urdf/husky_ur5e.urdf";
+  const std::string urdf = urdf_file("husky_ur5e.urdf");
   const std::string out = tmp_.file("husky.json");
   const auto local = run_cli({"--server", "127.0.0.1:1", "robot", "import", urdf, "--name", "cli_husky",
                               "--base-link", "base_link", "--base-kind", "differential_drive", "--base-limits",
@@ -331,6 +388,25 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
   EXPECT_TRUE(contains(partial.out, "3 of 4 paths planned, 1 failed")) << partial.out;
   EXPECT_TRUE(contains(partial.out, "FAILED")) << partial.out;
   EXPECT_TRUE(contains(partial.out, "zz_broken.csv:2")) << partial.out;
+
+  // A path out of the arm's reach after the start: planned, but not ok in the steady state.
+  const std::string far_dir = tmp_.file("far"), far_out = tmp_.file("far_out");
+  std::filesystem::create_directories(far_dir);
+  path::Path far = *path::generate("sine", {3.0, 0.1});
+  for (auto& tp : far) tp.pose.translation().z() += 5.0;
+  std::ostringstream ss;
+  path::write_csv(ss, far);
+  write_file(far_dir + "/far.csv", ss.str());
+  const std::string far_summary = tmp_.file("far_summary.csv");
+  const auto lenient = cli({"plan-batch", "--robot", "husky_ur5e", "--path-dir", far_dir, "--out-dir", far_out,
+                            "--summary", far_summary});
+  EXPECT_EQ(lenient.exit_code, kOk) << lenient.out;
+  EXPECT_TRUE(contains(lenient.out, "UNCONV")) << lenient.out;
+  EXPECT_FALSE(contains(lenient.out, "ok     far.csv")) << lenient.out;
+  EXPECT_TRUE(contains(read_file(far_summary), "far.csv,unconverged,")) << read_file(far_summary);
+  const auto strict = cli({"plan-batch", "--robot", "husky_ur5e", "--path-dir", far_dir, "--out-dir", far_out,
+                           "--fail-on-unconverged"});
+  EXPECT_EQ(strict.exit_code, 9) << strict.out;
 }
 
 TEST_F(CliTest, InterruptCancelsThePlanOnTheServer) {
@@ -369,6 +445,25 @@ TEST_F(CliTest, PlanReportAndReportFromCsv) {
   // The CSV does not fit another model: a clear error.
   const auto wrong = cli({"report", csv, "--robot", "holonomic_ur5e", "-o", html2});
   EXPECT_EQ(wrong.exit_code, kBadFile) << wrong.err;
+
+  // A plan from a moving start: report of its CSV with the same --start-u agrees with plan --report.
+  const std::string moving = tmp_.file("moving.csv"), html3 = tmp_.file("moving.html"), html4 = tmp_.file("m2.html");
+  const std::string start_u = "0,4.9,0,0,0,0,0,0";
+  ASSERT_EQ(cli({"plan", "--robot", "husky_ur5e", "--path", "sine", "--duration", "2", "--start-u", start_u,
+                 "--csv", moving, "--report", html3, "-q"})
+                .exit_code,
+            kOk);
+  const auto with_start = cli({"report", moving, "--robot", "husky_ur5e", "--start-u", start_u, "-o", html4});
+  ASSERT_EQ(with_start.exit_code, kOk) << with_start.err;
+  const auto violations = [](const std::string& html_text) {
+    const auto at = html_text.find("Steps with a bound violation");
+    return at == std::string::npos ? std::string() : html_text.substr(at, 200);
+  };
+  EXPECT_FALSE(violations(read_file(html3)).empty());
+  EXPECT_EQ(violations(read_file(html4)), violations(read_file(html3)));
+  const auto wrong_count = cli({"report", moving, "--robot", "husky_ur5e", "--start-u", "0,1", "-o", html4});
+  EXPECT_EQ(wrong_count.exit_code, kUsage) << wrong_count.err;
+  EXPECT_TRUE(contains(wrong_count.err, "--start-u: expected 8 values")) << wrong_count.err;
 }
 #endif
 

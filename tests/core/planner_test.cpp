@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include "slithers/core/io/trajectory_csv.hpp"
@@ -140,7 +142,7 @@ TEST(Planner, TrajectoryCsvIsSelfConsistent) {
   const auto m = builtin(c.robot);
   std::stringstream csv;
   io::write_trajectory_header(csv, *m);
-  for (const auto& s : steps) io::write_trajectory_row(csv, s);
+  for (const auto& s : steps) io::write_trajectory_row(csv, s, *m);
   auto back = io::read_trajectory(csv, *m);
   ASSERT_TRUE(back.ok()) << back.error().message;
   lie::SE3 prev;
@@ -215,10 +217,111 @@ TEST(Planner, OptionsErrorsNameTheField) {
   EXPECT_GT(optim::resolve(o, *builtin("holonomic_ur5e"))->headroom_weight, 0.0);
 
   optim::State s = optim::zero_state(*m);
-  s.u(4) = 100.0;
+  s.u(4) = std::nan("");
   auto p = optim::StepPlanner::create(m, {}, s);
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.error().message.find("start.u[4] (elbow)"), std::string::npos);
+  EXPECT_NE(p.error().message.find("start.u[4] (elbow): must be finite"), std::string::npos);
+}
+
+TEST(Planner, StartOutsideItsBoundsIsPlannedBackInsideAndFlagged) {
+  // The paper's bounds: no joint velocity limit, so an elbow started beyond its position bound
+  // is back inside after one step; the step says where it started.
+  const auto m = builtin("husky_ur5e");
+  optim::State s = optim::zero_state(*m);
+  s.u(4) = 2.0 * std::numbers::pi + 0.5;
+  s.u(1) = 5.1;  // base_v bound 5
+  auto p = optim::StepPlanner::create(m, {}, s);
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  const auto path = *path::generate("sine", {});
+  const auto r0 = p->step(path[0].pose, path[0].t);
+  ASSERT_EQ(r0.start_outside.size(), 2u);
+  EXPECT_EQ(r0.start_outside[0], (optim::StateExcess{1, optim::LimitKind::kVelocity, 5.1 - 5.0}));
+  EXPECT_EQ(r0.start_outside[1].variable, 4);
+  EXPECT_EQ(r0.start_outside[1].kind, optim::LimitKind::kPosition);
+  EXPECT_NEAR(r0.start_outside[1].amount, 0.5, 1e-12);
+  EXPECT_LE(r0.u(4), 2.0 * std::numbers::pi);
+  EXPECT_LE(r0.u(1), 5.0);
+  const auto r1 = p->step(path[1].pose, path[1].t);
+  EXPECT_TRUE(r1.start_outside.empty());
+
+  // With rate limits (the UR5e's own): a joint far outside, at rest, moves back as fast as its
+  // acceleration bound allows (5 rad/s^2 over 0.1 s from rest: 0.05 rad); a base velocity just
+  // over its bound is inside at once.
+  const auto lim = builtin("husky_ur5e_limits");
+  optim::State q = optim::zero_state(*lim);
+  q.u(3) = 2.0 * std::numbers::pi + 1.0;  // shoulder_lift, velocity bound pi rad/s
+  q.u(1) = 1.02;                          // base_v, bound 1 m/s, 3 m/s^2
+  auto pl = optim::StepPlanner::create(lim, {}, q);
+  ASSERT_TRUE(pl.ok()) << pl.error().message;
+  const auto a = pl->step(path[0].pose, path[0].t, 0.1);
+  EXPECT_NEAR(a.u(3), q.u(3) - 5.0 * 0.1 * 0.1, 1e-9);
+  EXPECT_LE(a.u(1), 1.0);
+  EXPECT_GE(a.u(1), 1.02 - 3.0 * 0.1 - 1e-12);
+  ASSERT_FALSE(a.active_bounds.empty());
+  bool joint_at_rate_bound = false;
+  for (const auto& b : a.active_bounds) {
+    if (b.variable == 3 && b.kind == optim::LimitKind::kAcceleration && !b.upper) joint_at_rate_bound = true;
+  }
+  EXPECT_TRUE(joint_at_rate_bound) << "shoulder_lift moves back at its acceleration bound";
+}
+
+TEST(Planner, ActiveBoundsSayWhyAStepDidNotConverge) {
+  // Start transient of the paper's sine: the base drives at its bound towards a goal ~1 m away.
+  const auto m = builtin("husky_ur5e_limits");
+  const auto steps = *optim::plan_all(m, *path::generate("sine", {}), {}, optim::zero_state(*m));
+  std::size_t unconverged = 0;
+  for (const auto& s : steps) {
+    if (s.status == optim::StepStatus::kConverged) continue;
+    ++unconverged;
+    EXPECT_FALSE(s.active_bounds.empty()) << "step " << s.step << " did not converge but no bound is active";
+  }
+  EXPECT_GT(unconverged, 0u);
+  // Every reported bound is really at the step's value (reconstructible from the model's bounds
+  // for position and base velocity bounds).
+  for (const auto& s : steps) {
+    for (const auto& b : s.active_bounds) {
+      const auto& v = m->variables[static_cast<std::size_t>(b.variable)];
+      if (b.kind == optim::LimitKind::kPosition) {
+        EXPECT_NEAR(s.u(b.variable), b.upper ? v.position.upper : v.position.lower, 1e-9);
+      } else if (b.kind == optim::LimitKind::kVelocity && b.variable < m->num_base()) {
+        EXPECT_NEAR(s.u(b.variable), b.upper ? v.velocity.upper : v.velocity.lower, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Planner, DefaultPostureIsTheModelsHomeElseTheStartJoints) {
+  // An arm whose zero configuration is outside its limits (elbow range [0.5, 2.5]): planned
+  // without a posture, from a start inside its limits.
+  auto m0 = *model::builtin_model("husky_ur5e");
+  m0.variables[4].position = {0.5, 2.5};
+  m0.name = "elbow_limited";
+  const auto m = *model::make_shared_model(m0);
+  optim::State s = optim::zero_state(*m);
+  s.u(4) = 1.0;
+  auto r = optim::resolve({}, *m, &s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->posture(4), 1.0);
+  EXPECT_EQ(r->posture(1), 0.0);  // base at rest
+  // Without a start: zero, clamped into the limits.
+  r = optim::resolve({}, *m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->posture(4), 0.5);
+  // The model's own home posture wins.
+  m0.home_posture = Eigen::VectorXd::Zero(8);
+  m0.home_posture(4) = 2.0;
+  const auto mh = *model::make_shared_model(m0);
+  r = optim::resolve({}, *mh, &s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->posture(4), 2.0);
+  // An invalid home posture is the model's error.
+  m0.home_posture(4) = 3.0;
+  const auto bad = model::validate(m0);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("home_posture[4] (elbow): must be finite and within [0.5, 2.5]"),
+            std::string::npos);
+  auto plan = optim::plan_all(m, *path::generate("sine", {}), {}, s);
+  ASSERT_TRUE(plan.ok()) << plan.error().message;
 }
 
 TEST(Planner, MeasuredStateIsTheNextStart) {

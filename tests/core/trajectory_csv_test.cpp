@@ -40,10 +40,12 @@ model::RobotModel small_model() {
   return m;
 }
 
-constexpr std::string_view kHeader =
+/// The header before the limit columns existed (files written then must still read).
+constexpr std::string_view kHeaderV1 =
     "step,t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,base_omega,base_v,j1,j2,"
     "ee_x,ee_y,ee_z,ee_qw,ee_qx,ee_qy,ee_qz,goal_x,goal_y,goal_z,goal_qw,goal_qx,goal_qy,goal_qz,"
     "pos_err_m,rot_err_rad,solve_time_us,iterations,status";
+const std::string kHeader = std::string(kHeaderV1) + ",active_bounds,start_outside";
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -82,7 +84,7 @@ StepResult literal_step() {
 std::string write_all(const model::RobotModel& m, const std::vector<StepResult>& steps) {
   std::ostringstream out;
   write_trajectory_header(out, m);
-  for (const auto& s : steps) write_trajectory_row(out, s);
+  for (const auto& s : steps) write_trajectory_row(out, s, m);
   return out.str();
 }
 
@@ -102,12 +104,12 @@ TEST(TrajectoryCsv, ColumnsAndHeader) {
 
 TEST(TrajectoryCsv, LiteralRow) {
   std::ostringstream out;
-  write_trajectory_row(out, literal_step());
+  write_trajectory_row(out, literal_step(), small_model());
   const std::string row = out.str();
   ASSERT_FALSE(row.empty());
   EXPECT_EQ(row.back(), '\n');
   const auto f = split(row.substr(0, row.size() - 1));
-  ASSERT_EQ(f.size(), 32u);
+  ASSERT_EQ(f.size(), 34u);
   // 17 significant digits; base identity; ee = Rz(pi) -> (w, x, y, z) = (0, 0, 0, 1).
   EXPECT_EQ(join({f.begin(), f.begin() + 20}),
             "3,0.30000000000000004,1,2,3,1,0,0,0,0.10000000000000001,-2.5,0.5,2,0.5,-0.25,1,0,0,0,1");
@@ -117,7 +119,40 @@ TEST(TrajectoryCsv, LiteralRow) {
   EXPECT_NEAR(std::stod(f[24]), -std::sin(1.5), 1e-16);
   EXPECT_EQ(f[25], "0");
   EXPECT_EQ(f[26], "0");
-  EXPECT_EQ(join({f.begin() + 27, f.end()}), "0.001,0.002,12.5,7," + std::string(optim::to_string(StepStatus::kBestEffort)));
+  EXPECT_EQ(join({f.begin() + 27, f.end()}),
+            "0.001,0.002,12.5,7," + std::string(optim::to_string(StepStatus::kBestEffort)) + ",,");
+}
+
+TEST(TrajectoryCsv, LimitColumnsNameVariablesKindsAndSides) {
+  const auto m = small_model();
+  StepResult s = literal_step();
+  s.active_bounds = {{1, optim::LimitKind::kVelocity, true}, {2, optim::LimitKind::kPosition, false},
+                     {3, optim::LimitKind::kAcceleration, true}};
+  s.start_outside = {{1, optim::LimitKind::kVelocity, 0.0018475073034289}, {3, optim::LimitKind::kPosition, -0.25}};
+  std::ostringstream out;
+  write_trajectory_row(out, s, m);
+  const auto f = split(out.str().substr(0, out.str().size() - 1));
+  ASSERT_EQ(f.size(), 34u);
+  EXPECT_EQ(f[32], "base_v:velocity:upper;j1:position:lower;j2:acceleration:upper");
+  EXPECT_EQ(f[33], "base_v:velocity:0.0018475073034289;j2:position:-0.25");
+  const auto r = parse(kHeader + "\n" + out.str(), m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_EQ((*r)[0].active_bounds, s.active_bounds);
+  EXPECT_EQ((*r)[0].start_outside, s.start_outside);
+}
+
+TEST(TrajectoryCsv, FilesWithoutTheLimitColumnsStillRead) {
+  const auto m = small_model();
+  std::ostringstream out;
+  write_trajectory_row(out, literal_step(), m);
+  std::string row = out.str();
+  row.resize(row.size() - 3);  // drop ",,\n": the two empty limit cells
+  const auto r = parse(std::string(kHeaderV1) + "\n" + row + "\n", m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_TRUE((*r)[0].active_bounds.empty());
+  EXPECT_EQ((*r)[0].status, StepStatus::kBestEffort);
 }
 
 TEST(TrajectoryCsv, RoundTripIsBitExact) {
@@ -171,7 +206,7 @@ TEST(TrajectoryCsv, RoundTripIsBitExact) {
 
 TEST(TrajectoryCsv, HeaderOnlyIsAnEmptyTrajectoryAndCommentsAreSkipped) {
   const auto m = small_model();
-  const auto r = parse(std::string("# written by a test\n") + std::string(kHeader) + "\r\n\n", m);
+  const auto r = parse(std::string("# written by a test\n") + kHeader + "\r\n\n", m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->empty());
 }
@@ -179,10 +214,10 @@ TEST(TrajectoryCsv, HeaderOnlyIsAnEmptyTrajectoryAndCommentsAreSkipped) {
 TEST(TrajectoryCsv, ExtraTrailingColumnsAreIgnored) {
   const auto m = small_model();
   std::ostringstream row;
-  write_trajectory_row(row, literal_step());
+  write_trajectory_row(row, literal_step(), m);
   std::string line = row.str();
   line.pop_back();
-  const auto r = parse(std::string(kHeader) + ",note\n" + line + ",hello\n", m);
+  const auto r = parse(kHeader + ",note\n" + line + ",hello\n", m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ((*r)[0].iterations, 7);
@@ -196,7 +231,7 @@ struct BadCase {
 TEST(TrajectoryCsv, RejectsBadFilesNamingLineAndColumn) {
   const auto m = small_model();
   std::ostringstream row;
-  write_trajectory_row(row, literal_step());
+  write_trajectory_row(row, literal_step(), m);
   std::string good = row.str();
   good.pop_back();
   const auto fields = split(good);
@@ -205,20 +240,25 @@ TEST(TrajectoryCsv, RejectsBadFilesNamingLineAndColumn) {
     f[column - 1] = value;
     return join(f) + "\n";
   };
-  const std::string h = std::string(kHeader) + "\n";
+  const std::string h = kHeader + "\n";
   std::string wrong_name(kHeader);
   wrong_name.replace(wrong_name.find(",j1,"), 4, ",shoulder,");
   std::string status_list;
   for (auto s : {StepStatus::kConverged, StepStatus::kBestEffort, StepStatus::kMaxIterations, StepStatus::kFailed}) {
     status_list += (status_list.empty() ? "" : ", ") + std::string(optim::to_string(s));
   }
-  std::string short_row = good.substr(0, good.rfind(','));  // drops the status column
+  std::string short_row = good.substr(0, good.rfind(','));  // drops the last column
 
   const std::vector<BadCase> cases = {
       {"", {"traj.csv: empty file", "model 'small'"}},
       {wrong_name + "\n", {"traj.csv:1:", "header column 12: expected 'j1' for model 'small', got 'shoulder'"}},
       {"step,t,base_x\n", {"traj.csv:1:", "header has 3 columns, model 'small' needs 32", "column 4 (base_y)"}},
-      {h + short_row + "\n", {"traj.csv:2:", "expected 32 columns as in the header, got 31"}},
+      {h + short_row + "\n", {"traj.csv:2:", "expected 34 columns as in the header, got 33"}},
+      {h + with(33, "nope:velocity:upper"), {"column 33 (active_bounds): unknown variable 'nope' of model 'small'"}},
+      {h + with(33, "j1:speed:upper"), {"column 33 (active_bounds): limit kind: expected position, velocity"}},
+      {h + with(33, "j1:position:left"), {"column 33 (active_bounds): expected lower or upper"}},
+      {h + with(33, "j1"), {"column 33 (active_bounds): expected <variable>:<kind>:<value>, got 'j1'"}},
+      {h + with(34, "j1:position:abc"), {"column 34 (start_outside): expected a finite amount"}},
       {h + good + "\n" + with(12, "abc"), {"traj.csv:3:", "column 12 (j1): not a number: 'abc'"}},
       {h + with(28, "nan"), {"traj.csv:2:", "column 28 (pos_err_m): not a finite number: 'nan'"}},
       {h + with(2, "-inf"), {"traj.csv:2:", "column 2 (t): not a finite number"}},
@@ -260,7 +300,7 @@ TEST(TrajectoryCsv, PlannedPathIsSelfConsistent) {
 
       std::ostringstream out;
       write_trajectory_header(out, m);
-      for (const auto& s : *plan) write_trajectory_row(out, s);
+      for (const auto& s : *plan) write_trajectory_row(out, s, m);
       std::istringstream in(out.str());
       const auto rows = read_trajectory(in, m);
       ASSERT_TRUE(rows.ok()) << rows.error().message;

@@ -115,7 +115,7 @@ bool track_goal(optim::StepPlanner& planner, const v1::TrackGoal& goal, int inde
     h = goal.dt();
   }
   if (goal.has_measured()) {
-    auto measured = convert::state_from_proto(goal.measured(), planner.model(), "goal.measured", false);
+    auto measured = convert::state_from_proto(goal.measured(), planner.model(), "goal.measured");
     if (!measured) return false;
     if (auto s = planner.set_measured_state(*measured); !s) return false;
   }

@@ -39,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   std::ostringstream out;
   io::write_trajectory_header(out, model);
-  for (const auto& s : *steps) io::write_trajectory_row(out, s);
+  for (const auto& s : *steps) io::write_trajectory_row(out, s, model);
   std::istringstream again(out.str());
   auto back = io::read_trajectory(again, model, "rewritten.csv");
   SLITHERS_FUZZ_CHECK(back.ok(), "write_trajectory_row output not readable: " + back.error().message);

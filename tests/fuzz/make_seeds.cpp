@@ -67,7 +67,7 @@ void trajectory_seeds() {
     std::ostringstream out;
     out << static_cast<char>(i);
     io::write_trajectory_header(out, *m);
-    for (const auto& s : steps) io::write_trajectory_row(out, s);
+    for (const auto& s : steps) io::write_trajectory_row(out, s, *m);
     write("trajectory_csv", names[i] + ".csv", out.str());
   }
 }

@@ -11,7 +11,8 @@ add_executable(service_integration_tests
   process_test.cpp
   limits_test.cpp
   repository_test.cpp
-  track_test.cpp)
+  track_test.cpp
+  contract_test.cpp)
 target_link_libraries(service_integration_tests PRIVATE
   slithers_server_lib slithers_convert slithers_proto slithers::core slithers_test_support
   spdlog::spdlog GTest::gtest_main)

@@ -146,10 +146,6 @@ TEST_F(ServiceErrors, BadOptionsNameTheField) {
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.algorithm: unknown algorithm 42"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
-  req.set_max_steps_per_message(100000);
-  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "max_steps_per_message: at most 256"));
-
-  req = generated_request("husky_ur5e", "sine", 1.0);
   req.set_steady_start(-1.0);
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "steady_start"));
 }
@@ -168,8 +164,8 @@ TEST_F(ServiceErrors, BadStartState) {
   req = generated_request("husky_ur5e", "sine", 1.0);
   req.mutable_start()->mutable_base_pose()->mutable_orientation()->set_w(1.0);
   req.mutable_start()->mutable_base_pose()->mutable_position();
-  for (int i = 0; i < 8; ++i) req.mutable_start()->add_u(i == 1 ? 50.0 : 0.0);  // v bound is 5 m/s
-  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "start"));
+  for (int i = 0; i < 8; ++i) req.mutable_start()->add_u(i == 1 ? std::nan("") : 0.0);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "start.u[1]: must be finite"));
 }
 
 TEST_F(ServiceErrors, BadInlineModelNamesTheField) {

@@ -131,7 +131,8 @@ TEST(ServiceRepository, CorruptFilesAreSkipped) {
   }
   auto live = start_server(test_config(dir.str()));
   ASSERT_NE(live, nullptr);
-  EXPECT_EQ(hosted(*live->stub), (std::vector<std::string>{"good", "holonomic_ur5e", "husky_ur5e"}));
+  EXPECT_EQ(hosted(*live->stub), (std::vector<std::string>{"good", "holonomic_ur5e", "holonomic_ur5e_limits",
+                                                            "husky_ur5e", "husky_ur5e_limits"}));
   EXPECT_EQ(live->server->models().skipped_files().size(), 5u);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / ".good.json.tmp.abc123"));
   auto husky = live->server->models().get("husky_ur5e");

@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
         const std::string file = fmt::format("{}/{}_{}.csv", csv_dir, robot, path_name);
         std::ofstream out(file);
         io::write_trajectory_header(out, **model);
-        for (const auto& s : *steps) io::write_trajectory_row(out, s);
+        for (const auto& s : *steps) io::write_trajectory_row(out, s, **model);
         if (!out) {
           fmt::print(stderr, "error: cannot write {}\n", file);
           return 1;

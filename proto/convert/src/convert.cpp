@@ -173,6 +173,25 @@ v1::StepStatus to_proto(optim::StepStatus s) {
   return v1::STEP_STATUS_UNSPECIFIED;
 }
 
+v1::LimitKind to_proto(optim::LimitKind k) {
+  switch (k) {
+    case optim::LimitKind::kPosition: return v1::LIMIT_KIND_POSITION;
+    case optim::LimitKind::kVelocity: return v1::LIMIT_KIND_VELOCITY;
+    case optim::LimitKind::kAcceleration: return v1::LIMIT_KIND_ACCELERATION;
+  }
+  return v1::LIMIT_KIND_UNSPECIFIED;
+}
+
+Result<optim::LimitKind> limit_kind_from_proto(v1::LimitKind k, std::string_view field) {
+  switch (k) {
+    case v1::LIMIT_KIND_POSITION: return optim::LimitKind::kPosition;
+    case v1::LIMIT_KIND_VELOCITY: return optim::LimitKind::kVelocity;
+    case v1::LIMIT_KIND_ACCELERATION: return optim::LimitKind::kAcceleration;
+    default: break;
+  }
+  return invalid(field, fmt::format("unknown limit kind {}", static_cast<int>(k)));
+}
+
 Result<optim::StepStatus> step_status_from_proto(v1::StepStatus s, std::string_view field) {
   switch (s) {
     case v1::STEP_STATUS_CONVERGED: return optim::StepStatus::kConverged;
@@ -264,6 +283,7 @@ v1::RobotModel to_proto(const model::RobotModel& m) {
     vec3_to_proto(j.screw.tail<3>(), pj->mutable_screw()->mutable_v());
   }
   to_proto(m.home, out.mutable_home());
+  vector_to_proto(m.home_posture, out.mutable_home_posture());
   return out;
 }
 
@@ -317,6 +337,11 @@ Result<model::RobotModel> model_from_proto(const v1::RobotModel& pm, std::string
   auto home = pose_from_proto(pm.home(), join(field, "home"));
   if (!home) return std::move(home).error();
   m.home = *home;
+  if (pm.home_posture_size() != 0) {
+    auto posture = vector_from_proto(pm.home_posture(), join(field, "home_posture"));
+    if (!posture) return std::move(posture).error();
+    m.home_posture = *posture;
+  }
   if (auto s = model::validate(m); !s) return prefix_error(s.error(), field);
   return m;
 }
@@ -415,7 +440,8 @@ v1::PlannerOptions to_proto(const optim::PlannerOptions& o) {
 }
 
 Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& po, const model::RobotModel& model,
-                                                 std::string_view field, double default_dt) {
+                                                 std::string_view field, double default_dt,
+                                                 const optim::State* start) {
   optim::PlannerOptions o;
   o.dt = default_dt;
   if (po.has_dt()) {
@@ -481,7 +507,7 @@ Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& po, c
     }
     o.max_iterations = po.max_iterations();
   }
-  auto resolved = optim::resolve(o, model);
+  auto resolved = optim::resolve(o, model, start);
   if (!resolved) return prefix_error(std::move(resolved).error(), field, "options");
   return resolved;
 }
@@ -493,8 +519,7 @@ v1::State to_proto(const optim::State& state) {
   return out;
 }
 
-Result<optim::State> state_from_proto(const v1::State& ps, const model::RobotModel& model, std::string_view field,
-                                      bool check_bounds) {
+Result<optim::State> state_from_proto(const v1::State& ps, const model::RobotModel& model, std::string_view field) {
   if (!ps.has_base_pose()) return invalid(join(field, "base_pose"), "required (world_T_base)");
   auto base = pose_from_proto(ps.base_pose(), join(field, "base_pose"));
   if (!base) return std::move(base).error();
@@ -505,19 +530,21 @@ Result<optim::State> state_from_proto(const v1::State& ps, const model::RobotMod
   auto u = vector_from_proto(ps.u(), join(field, "u"));
   if (!u) return std::move(u).error();
   optim::State s{*base, *u};
-  if (check_bounds) {
-    if (auto st = optim::validate(s, model, field); !st) return st.error();
-  }
+  if (auto st = optim::validate(s, model, field); !st) return st.error();
   return s;
 }
 
 double default_dt(const v1::PathSpec& path) {
-  // An invalid generator dt is reported by path_from_proto as path.generator.dt.
+  // An invalid generator dt is reported by path_from_proto as path.generator.dt, invalid times
+  // of an explicit path as path.poses.poses[i].t.
   if (path.has_generator() && path.generator().has_dt() && std::isfinite(path.generator().dt()) &&
       path.generator().dt() > 0.0) {
     return path.generator().dt();
   }
-  return 0.1;
+  if (path.has_poses() && path.poses().poses_size() >= 2) {
+    return path::first_step_duration(path.poses().poses(0).t(), path.poses().poses(1).t());
+  }
+  return path::kDefaultStepDuration;
 }
 
 Result<path::Path> path_from_proto(const v1::PathSpec& ps, double options_dt, std::size_t max_length,
@@ -607,6 +634,18 @@ void to_proto(const optim::StepResult& s, v1::StepResult* out) {
   out->set_iterations(static_cast<uint32_t>(std::max(0, s.iterations)));
   out->set_status(to_proto(s.status));
   out->set_solve_time_us(s.solve_time_us);
+  for (const auto& b : s.active_bounds) {
+    auto* pb = out->add_active_bounds();
+    pb->set_variable(static_cast<uint32_t>(b.variable));
+    pb->set_kind(to_proto(b.kind));
+    pb->set_upper(b.upper);
+  }
+  for (const auto& x : s.start_outside) {
+    auto* px = out->add_start_outside_bounds();
+    px->set_variable(static_cast<uint32_t>(x.variable));
+    px->set_kind(to_proto(x.kind));
+    px->set_amount(x.amount);
+  }
 }
 
 v1::StepResult to_proto(const optim::StepResult& s) {
@@ -636,6 +675,30 @@ Result<optim::StepResult> step_from_proto(const v1::StepResult& ps, std::string_
   if (!status) return std::move(status).error();
   s.status = *status;
   s.solve_time_us = ps.solve_time_us();
+  const auto variable = [&](uint32_t v, std::string_view f) -> Result<int> {
+    if (v >= static_cast<uint32_t>(ps.u_size())) {
+      return invalid(f, fmt::format("variable index {} out of range (the step has {} variables)", v, ps.u_size()));
+    }
+    return static_cast<int>(v);
+  };
+  for (int i = 0; i < ps.active_bounds_size(); ++i) {
+    const auto& pb = ps.active_bounds(i);
+    const std::string f = indexed(field, "active_bounds", i);
+    auto v = variable(pb.variable(), join(f, "variable"));
+    if (!v) return std::move(v).error();
+    auto kind = limit_kind_from_proto(pb.kind(), join(f, "kind"));
+    if (!kind) return std::move(kind).error();
+    s.active_bounds.push_back({*v, *kind, pb.upper()});
+  }
+  for (int i = 0; i < ps.start_outside_bounds_size(); ++i) {
+    const auto& px = ps.start_outside_bounds(i);
+    const std::string f = indexed(field, "start_outside_bounds", i);
+    auto v = variable(px.variable(), join(f, "variable"));
+    if (!v) return std::move(v).error();
+    auto kind = limit_kind_from_proto(px.kind(), join(f, "kind"));
+    if (!kind) return std::move(kind).error();
+    s.start_outside.push_back({*v, *kind, px.amount()});
+  }
   return s;
 }
 
@@ -682,6 +745,7 @@ v1::Summary to_proto(const metrics::Metrics& m, std::size_t steps_solved) {
   out.set_p99_solve_us(m.p99_solve_us);
   out.set_mean_iterations(m.mean_iterations);
   out.set_converged_steps(m.converged_steps);
+  out.set_steady_unconverged_steps(m.steady_unconverged_steps);
   out.set_bound_violations(m.bound_violations);
   const auto opt = [&](double v, void (v1::Summary::*set)(double)) {
     if (!std::isnan(v)) (out.*set)(v);
@@ -713,6 +777,7 @@ metrics::Metrics metrics_from_proto(const v1::Summary& s) {
   m.p99_solve_us = s.p99_solve_us();
   m.mean_iterations = s.mean_iterations();
   m.converged_steps = s.converged_steps();
+  m.steady_unconverged_steps = s.steady_unconverged_steps();
   m.bound_violations = s.bound_violations();
   const auto get = [](bool has, double v) { return has ? v : kNaN; };
   m.max_forward_velocity = get(s.has_max_forward_velocity(), s.max_forward_velocity());

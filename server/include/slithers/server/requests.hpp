@@ -19,7 +19,7 @@
 
 namespace slithers::server {
 
-/// Largest accepted PlanRequest.max_steps_per_message.
+/// PlanRequest.max_steps_per_message is capped at this (a larger value is served as this).
 inline constexpr std::uint32_t kMaxStepsPerMessage = 256;
 
 /// request_id: at most 128 printable ASCII characters (it is logged).

@@ -46,6 +46,8 @@ struct Metrics {
   double p99_solve_us = 0.0;
   double mean_iterations = 0.0;
   std::size_t converged_steps = 0;
+  /// Steps of the steady window whose status is not converged: a run with any is not "ok".
+  std::size_t steady_unconverged_steps = 0;
   /// Steps at which some variable is outside its position/velocity/acceleration bounds by more
   /// than 1e-9 (relative to the bound's scale), with the start state as the history of step 0.
   std::size_t bound_violations = 0;

@@ -77,6 +77,11 @@ struct RobotModel {
   std::vector<Joint> joints;
   /// base_T_ee at q = 0 (the home pose M).
   lie::SE3 home;
+  /// Optional home posture, one value per variable (base: velocities, normally 0; joints:
+  /// positions), inside the bounds: the planner's default posture (PlannerOptions::posture).
+  /// Empty = none (the planner then uses the start state's joint positions). Useful for arms
+  /// whose zero configuration is outside their joint limits.
+  Eigen::VectorXd home_posture;
 
   int num_base() const noexcept { return base_variable_count(base_kind); }
   int num_joints() const noexcept { return static_cast<int>(joints.size()); }
@@ -90,13 +95,24 @@ struct RobotModel {
 /// Checks: name non-empty and of allowed characters; variable count = base count + joints, <=
 /// kMaxVariables; unique non-empty variable names; finite screws, unit axes, prismatic joints
 /// without rotation; home pose finite and orthonormal; intervals not NaN with lower <= upper;
-/// base variables without position bounds and with finite velocity bounds; accelerations > 0.
+/// base variables without position bounds and with finite velocity bounds; accelerations > 0;
+/// home posture empty or one finite value per variable inside its position (joints) or velocity
+/// (base) bounds.
 Status validate(const RobotModel& model);
 
-/// Built-in models (PAPER.md): "husky_ur5e" (differential drive, 8 variables) and
-/// "holonomic_ur5e" (9 variables).
+/// Built-in models:
+///  - "husky_ur5e" (differential drive, 8 variables) and "holonomic_ur5e" (9 variables): the
+///    paper's robots with the paper's bounds only (PAPER.md): base velocity bounds and arm joint
+///    positions in [-2 pi, 2 pi]; no joint velocity or acceleration limits, so a plan may move the
+///    arm faster than the real UR5e can.
+///  - "husky_ur5e_limits" and "holonomic_ur5e_limits": the same geometry with the manufacturers'
+///    limits (builtin_limits_note()).
 RobotModel husky_ur5e();
 RobotModel holonomic_ur5e();
+RobotModel husky_ur5e_limits();
+RobotModel holonomic_ur5e_limits();
+/// Where the limits of the "_limits" built-ins come from (units, sources), for humans.
+std::string_view builtin_limits_note() noexcept;
 std::vector<std::string> builtin_model_names();
 /// NOT_FOUND for an unknown name.
 Result<RobotModel> builtin_model(std::string_view name);

@@ -9,7 +9,7 @@
 ///        + 1/2 || w_p (.) (u - u_home) ||^2                 (posture: what the reference code does)
 ///        + 1/2 lambda_j^2 || jerk(u) ||^2                   (backward differences over the history)
 ///        + 1/2 kappa || excess of the linear base velocities over headroom * bound ||^2
-///   s.t.  per-step box bounds (position, velocity, acceleration; see step_bounds()).
+///   s.t.  per-step box bounds (position, velocity, acceleration; see "Per-step box bounds" below).
 ///
 /// e(u) is the 6-vector pose error [rotation; translation] of the reached pose world_T_ee(u)
 /// (kinematics.hpp) against the goal, in one of the ErrorModel forms; W_e = diag(lambda_e).
@@ -78,7 +78,9 @@ struct PlannerOptions {
   Eigen::VectorXd lambda_v;
   /// Posture weights per variable (penalise u - posture); empty = defaults.
   Eigen::VectorXd lambda_p;
-  /// Home posture per variable; empty = zero (base at rest, arm at its zero configuration).
+  /// Posture per variable (base: velocities, normally 0; joints: positions). Empty = the model's
+  /// home posture (RobotModel::home_posture) if it declares one, else the start state's joint
+  /// positions with the base at rest; see resolve().
   Eigen::VectorXd posture;
   /// Jerk weight (paper: 0.001). Default 0, as in the reference code: a greedy step-by-step
   /// penalty on the third difference is an unstable recursion unless (w_m + w_p)^2 > w_j w_p
@@ -100,10 +102,6 @@ struct PlannerOptions {
   int max_iterations = 200;
 };
 
-/// Fills defaults for a model and checks every field against it (sizes, finiteness, ranges);
-/// messages name the field, e.g. "options.lambda_v: expected 8 values, got 7".
-Result<PlannerOptions> resolve(const PlannerOptions& options, const model::RobotModel& model);
-
 /// The robot's state between steps.
 struct State {
   lie::SE3 world_T_base;
@@ -111,8 +109,18 @@ struct State {
 };
 /// At rest at the origin: every variable zero, base at the world origin (PAPER.md).
 State zero_state(const model::RobotModel& model);
-/// Checks sizes, finiteness and position/velocity bounds; messages start with `field`.
+/// Checks sizes, finiteness and that the base rotation is orthonormal; messages start with
+/// `field`. A state outside the variables' position/velocity bounds is valid: a measured state
+/// is noisy, and a robot at its velocity bound reads slightly beyond it. The planner plans the
+/// next step back inside (the box below) and flags the step (StepResult::start_outside).
 Status validate(const State& state, const model::RobotModel& model, std::string_view field = "start");
+
+/// Fills defaults for a model and checks every field against it (sizes, finiteness, ranges);
+/// messages name the field, e.g. "options.lambda_v: expected 8 values, got 7". The default
+/// posture is the model's home posture, else `start`'s joint positions with the base at rest
+/// (zero velocities), clamped into the joints' position bounds.
+Result<PlannerOptions> resolve(const PlannerOptions& options, const model::RobotModel& model,
+                               const State* start = nullptr);
 
 enum class StepStatus {
   kConverged,      ///< pose error within tolerance
@@ -121,6 +129,36 @@ enum class StepStatus {
   kFailed,         ///< the solver failed (NaN, NLopt error): u kept from the previous step
 };
 std::string_view to_string(StepStatus s) noexcept;
+
+/// Which limit of a variable: its position bounds (joints), its velocity bounds (base variables:
+/// the variable itself; joints: dq/dt) or its acceleration bound.
+enum class LimitKind { kPosition, kVelocity, kAcceleration };
+std::string_view to_string(LimitKind k) noexcept;  ///< "position", "velocity", "acceleration"
+Result<LimitKind> parse_limit_kind(std::string_view text);
+
+/// A variable whose solved value ended at a side of this step's box, and which limit made that
+/// side. For a step that did not converge this says why: a goal out of reach within this step's
+/// speed limits (start transient, a jump, a base that fell behind) has velocity or acceleration
+/// bounds active; a goal outside the robot's workspace has none (or only position bounds).
+struct ActiveBound {
+  int variable = 0;  ///< index in the model's variables
+  LimitKind kind = LimitKind::kVelocity;
+  bool upper = false;  ///< true: the upper side, false: the lower
+  bool operator==(const ActiveBound&) const = default;
+};
+
+/// A variable of the state a step started from (the start state, or a measured state in closed
+/// loop) that was outside its own position/velocity bounds, by `amount` (variable units; > 0:
+/// above the upper bound, < 0: below the lower).
+struct StateExcess {
+  int variable = 0;
+  LimitKind kind = LimitKind::kVelocity;  ///< kPosition (joints) or kVelocity (base variables)
+  double amount = 0.0;
+  bool operator==(const StateExcess&) const = default;
+};
+
+/// The variables of `state` outside their position/velocity bounds by more than 1e-9 relative.
+std::vector<StateExcess> state_excess(const State& state, const model::RobotModel& model);
 
 struct StepResult {
   int step = 0;                  ///< 0-based index in the path
@@ -134,6 +172,11 @@ struct StepResult {
   int iterations = 0;
   StepStatus status = StepStatus::kConverged;
   double solve_time_us = 0.0;    ///< wall time of the solve (us)
+  /// Variables that ended at a side of this step's box (in variable order); empty when none.
+  std::vector<ActiveBound> active_bounds;
+  /// The state this step started from was outside its bounds (measured noise, or a start state
+  /// given so): which variables and by how much. Empty when it was inside.
+  std::vector<StateExcess> start_outside;
 };
 
 /// Per-step box bounds on u(k) given the history (PAPER.md; issue: velocity and acceleration
@@ -141,8 +184,9 @@ struct StepResult {
 ///   base j:  velocity interval  and  |u - u_{k-1}| <= a_max dt
 ///   joint i: position interval, q_{k-1} + dt * velocity interval, and
 ///            |q - 2 q_{k-1} + q_{k-2}| <= a_max dt^2
-/// If the history itself is outside the bounds (a measured state), the position/velocity interval
-/// wins and the rate bounds are relaxed towards it, so the box is never empty.
+/// If the history itself is outside the bounds (a measured state), the rate bounds are kept and
+/// the position/velocity interval is relaxed towards them: the step moves back inside as fast as
+/// the rate bounds allow (inside at once when they allow it), and the box is never empty.
 struct Box {
   kinematics::VecN lower, upper;
 };
@@ -162,14 +206,14 @@ class StepPlanner {
 
   /// Replaces the current state with a measured one (closed loop): the next step starts from it.
   /// The measured u replaces the latest sample of the motion/jerk history (it describes the same
-  /// instant as the planned state it corrects); the older samples are kept.
+  /// instant as the planned state it corrects); the older samples are kept. Errors only for a
+  /// wrong size, a non-finite value or a non-orthonormal base rotation (validate()); a state
+  /// outside its bounds is accepted and reported in the next step's `start_outside`.
   Status set_measured_state(const State& measured);
 
   const State& state() const;
   const model::RobotModel& model() const;
   const PlannerOptions& options() const;
-  /// The box the next step would use with duration dt.
-  Box next_step_bounds(double dt) const;
 
  private:
   struct Impl;

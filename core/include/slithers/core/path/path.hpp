@@ -21,13 +21,29 @@ struct TimedPose {
 };
 using Path = std::vector<TimedPose>;
 
+/// The step duration (s) used where nothing else gives one: a generated path's default sampling,
+/// the first step of a one-pose path, a Track session's first goal.
+inline constexpr double kDefaultStepDuration = 0.1;
+
+/// The first step's default duration for a path whose first two times are t0 and t1: its own
+/// spacing t1 - t0, or kDefaultStepDuration if that is not finite and > 0 (an invalid path is
+/// reported by validate()).
+inline double first_step_duration(double t0, double t1) {
+  const double h = t1 - t0;
+  return h > 0.0 && h < std::numeric_limits<double>::infinity() ? h : kDefaultStepDuration;
+}
+/// The same for a whole path (one pose: kDefaultStepDuration).
+inline double first_step_duration(const Path& path) {
+  return path.size() >= 2 ? first_step_duration(path[0].t, path[1].t) : kDefaultStepDuration;
+}
+
 /// Parameters of a generated path. Samples at t = 0, dt, 2 dt, ... : round(duration/dt) samples
 /// (the reference uses the first T/dt samples). a, b: the generator's shape parameters; NaN means
 /// the generator's default (PAPER.md: vertical helix a = 2.5, b = 0.0125; sine a = 0.25 [unused
 /// by its formula], b = 0.25; horizontal helix a = 0.5, b = 1).
 struct GeneratorParams {
   double duration = 20.0;  ///< s
-  double dt = 0.1;         ///< s
+  double dt = kDefaultStepDuration;  ///< s
   double a = std::numeric_limits<double>::quiet_NaN();
   double b = std::numeric_limits<double>::quiet_NaN();
 };

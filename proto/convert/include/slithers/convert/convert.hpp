@@ -56,6 +56,8 @@ Result<model::JointType> joint_type_from_proto(v1::JointType type, std::string_v
 v1::ErrorModel to_proto(optim::ErrorModel m);
 v1::Algorithm to_proto(optim::Algorithm a);
 v1::StepStatus to_proto(optim::StepStatus s);
+v1::LimitKind to_proto(optim::LimitKind k);
+Result<optim::LimitKind> limit_kind_from_proto(v1::LimitKind k, std::string_view field);
 Result<optim::StepStatus> step_status_from_proto(v1::StepStatus s, std::string_view field);
 
 // ----- geometry -----
@@ -87,23 +89,28 @@ Result<v1::RobotModel> model_from_json(std::string_view json, std::string_view s
 
 // ----- planning inputs -----
 
-/// Everything set, so that the result round-trips to the same core options.
+/// Every field of the proto set. The proto carries what a client may choose; the core's
+/// headroom and headroom_weight are not in it (a server always uses their defaults), so only
+/// options with default headroom round-trip through it.
 v1::PlannerOptions to_proto(const optim::PlannerOptions& options);
 /// Fills defaults and validates against the model (optim::resolve). `default_dt` is used when
-/// options.dt is unset (PathSpec's generator dt, else 0.1).
+/// options.dt is unset (see default_dt()); `start`, when given, is the start state the default
+/// posture is taken from (PlannerOptions::posture).
 Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& options,
                                                  const model::RobotModel& model,
                                                  std::string_view field = "options",
-                                                 double default_dt = 0.1);
+                                                 double default_dt = path::kDefaultStepDuration,
+                                                 const optim::State* start = nullptr);
 
 v1::State to_proto(const optim::State& state);
-/// Requires base_pose; u must have num_variables finite values; with check_bounds, also within
-/// the position and velocity bounds (optim::validate). A measured state (Track) may be slightly
-/// outside them: the planner relaxes its rate bounds towards it.
+/// Requires base_pose; u must have num_variables finite values (optim::validate). Values outside
+/// the position/velocity bounds are accepted (a measured state is noisy): the planner plans
+/// the next step back inside and reports it (StepResult::start_outside).
 Result<optim::State> state_from_proto(const v1::State& state, const model::RobotModel& model,
-                                      std::string_view field, bool check_bounds = true);
+                                      std::string_view field);
 
-/// The dt a PathSpec implies when options.dt is unset: the generator's dt if set, else 0.1.
+/// The dt a PathSpec implies when options.dt is unset: a generator's dt if set; an explicit
+/// path's own spacing t[1] - t[0]; else 0.1 s.
 double default_dt(const v1::PathSpec& path);
 
 /// Builds the path: explicit poses (validated: non-empty, finite, unit quaternions, strictly
