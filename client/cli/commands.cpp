@@ -172,6 +172,16 @@ int cmd_robot_show(const Context& ctx, const std::string& name, bool json) {
                              interval_text(v.velocity),
                              std::isfinite(v.max_acceleration) ? fmt::format("{:g}", v.max_acceleration) : "none");
   }
+  bool joint_limits_missing = false;
+  for (int i = m.num_base(); i < m.num_variables(); ++i)
+    joint_limits_missing = joint_limits_missing || !m.variables[static_cast<std::size_t>(i)].velocity.bounded();
+  if (joint_limits_missing) {
+    std::cout << "  note: some joints have no velocity limit: a plan may move them faster than the real arm can"
+              << (entry->builtin && !m.name.ends_with("_limits")
+                      ? fmt::format(" (the paper's bounds only; '{}_limits' has the manufacturers' limits)", m.name)
+                      : std::string())
+              << "\n";
+  }
   std::cout << "joint screw axes (base frame, [omega; v]):\n";
   for (int j = 0; j < m.num_joints(); ++j) {
     const auto& s = m.joints[static_cast<std::size_t>(j)].screw;

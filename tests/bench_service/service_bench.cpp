@@ -2,13 +2,18 @@
 // the same run.
 //
 //  - InProcess:         StepPlanner::step in a loop (no gRPC): the baseline steps/s.
-//  - Plan/streams:N:    N concurrent Plan streams of the husky vertical helix (server in this
+//  - Plan/streams:N:    N concurrent Plan streams of a path the robot follows all along: the
+//                       paper's vertical helix without its climb (b = 0: a 2.5 m circle at
+//                       0.5 m; the climbing helix leaves the arm's reach after ~70 s, so most of
+//                       a 200 s run would be best-effort solves). Server in this
 //                       process on 127.0.0.1:0, client through the generated stub, one channel per
-//                       stream). steps_per_s counts every step received by the clients; the
+//                       stream. steps_per_s counts every step received by the clients; the
 //                       per-step latency is the gap between consecutive steps as the client sees
 //                       them (p50, p99 over all streams); first_step_us is request -> first step.
 //                       vs_inprocess = steps_per_s / InProcess steps_per_s.
 //  - Track:             closed loop, one goal per round trip: p50/p99 of request -> answer.
+//  - PlanUnreachable:   one stream of the climbing 200 s vertical helix, which leaves the
+//                       arm's reach after ~70 s: the cost of best-effort steps, kept apart.
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
@@ -65,11 +70,27 @@ double percentile(std::vector<double>& v, double p) {
   return v[k];
 }
 
+/// The followable path (see the file comment): the vertical helix with b = 0.
+constexpr double kReachableClimb = 0.0;
+
 path::Path bench_path() {
   path::GeneratorParams p;
   p.duration = kDuration;
   p.dt = kDt;
+  p.b = kReachableClimb;
   return *path::generate("vertical_helix", p);
+}
+
+v1::PlanRequest plan_request(bool reachable, std::uint32_t batch) {
+  v1::PlanRequest req;
+  req.set_robot_name("husky_ur5e");
+  auto* g = req.mutable_path()->mutable_generator();
+  g->set_name("vertical_helix");
+  g->set_duration(kDuration);
+  g->set_dt(kDt);
+  if (reachable) g->set_b(kReachableClimb);
+  req.set_max_steps_per_message(batch);
+  return req;
 }
 
 void InProcess(benchmark::State& state) {
@@ -130,12 +151,7 @@ void Plan(benchmark::State& state) {
     channels.push_back(new_channel());
     stubs.push_back(v1::PlannerService::NewStub(channels.back()));
   }
-  v1::PlanRequest req;
-  req.set_robot_name("husky_ur5e");
-  req.mutable_path()->mutable_generator()->set_name("vertical_helix");
-  req.mutable_path()->mutable_generator()->set_duration(kDuration);
-  req.mutable_path()->mutable_generator()->set_dt(kDt);
-  req.set_max_steps_per_message(batch);
+  const v1::PlanRequest req = plan_request(state.range(2) == 0, batch);
   std::vector<double> gaps, firsts;
   std::size_t total = 0;
   for (auto _ : state) {
@@ -194,11 +210,18 @@ void Track(benchmark::State& state) {
 
 BENCHMARK(InProcess)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Plan)
-    ->ArgNames({"streams", "batch"})
-    ->Args({1, 1})
-    ->Args({16, 1})
-    ->Args({1, 16})
-    ->Args({16, 16})
+    ->ArgNames({"streams", "batch", "unreachable"})
+    ->Args({1, 1, 0})
+    ->Args({16, 1, 0})
+    ->Args({1, 16, 0})
+    ->Args({16, 16, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// The climbing helix, apart: most of its steps are best-effort (out of reach).
+BENCHMARK(Plan)
+    ->Name("PlanUnreachable")
+    ->ArgNames({"streams", "batch", "unreachable"})
+    ->Args({1, 16, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(Track)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -14,7 +14,7 @@
 /// Errors are slithers::Status / slithers::Result<T>. gRPC status codes map onto Code 1:1 where
 /// Code has the code; the others (UNKNOWN, ABORTED, OUT_OF_RANGE, UNIMPLEMENTED, DATA_LOSS) map to
 /// kInternal with the gRPC code's name in the message. Messages are the server's own (they name
-/// the field) prefixed by nothing; Client::describe() adds the target for humans.
+/// the field), unchanged; callers that show them to humans add the target themselves.
 ///
 /// Thread safety: a Client may be used from many threads at once (one channel, shared).
 
