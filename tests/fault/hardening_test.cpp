@@ -232,6 +232,9 @@ TEST(Hardening, SilentTrackStreamsAreEndedAfterTheStartTimeoutAndPlansGetThrough
   std::vector<std::unique_ptr<Silent>> silent;
   for (int i = 0; i < kSlots; ++i) {
     auto s = std::make_unique<Silent>();
+    // The deadline only keeps a server that never ends them from hanging the test (it then
+    // fails DEADLINE_EXCEEDED instead of CANCELLED below).
+    s->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
     s->stream = stub->Track(&s->ctx);  // sends its headers, never a message
     silent.push_back(std::move(s));
   }
