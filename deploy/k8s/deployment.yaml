@@ -102,6 +102,10 @@ spec:
               value: "3600"
             - name: SLITHERS_MAX_MESSAGE_BYTES
               value: "16777216"
+            # What the plans in progress may hold (paths and queued steps), well inside the
+            # container's memory limit: beyond it a Plan gets RESOURCE_EXHAUSTED.
+            - name: SLITHERS_MAX_INFLIGHT_BYTES
+              value: "268435456"
             # Reported in the x-slithers-replica response metadata: the pod's name.
             - name: SLITHERS_REPLICA_ID
               valueFrom:

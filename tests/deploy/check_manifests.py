@@ -354,6 +354,11 @@ class Kubernetes(unittest.TestCase):
                                 "an aged connection must not cut Track sessions before their own ceiling")
         for name in env:
             self.assertIn(name, server_env_names(), f"{name} is not an environment variable the server reads")
+        # The in-flight memory budget must leave room in the container for the rest of the process.
+        memory = server_container()["resources"]["limits"]["memory"]
+        self.assertTrue(memory.endswith("Mi"), memory)
+        self.assertLessEqual(int(env["SLITHERS_MAX_INFLIGHT_BYTES"]), int(memory[:-2]) * 2**20 // 2,
+                             "SLITHERS_MAX_INFLIGHT_BYTES: at most half the container's memory limit")
 
     def test_tls_overlay_mounts_the_certificates_and_probes_over_tls(self):
         ops = yaml.safe_load(read("deploy", "k8s-tls", "tls-patch.yaml"))
