@@ -311,7 +311,8 @@ struct StepPlanner::Impl {
     // Warm start: linear extrapolation of the history.
     const VecN u0 = p.clamp(2.0 * u1 - u2);
     detail::SolveOutcome sol = options.algorithm == Algorithm::kNewton
-                                   ? detail::solve_newton(p, u0, multiplier)
+                                   ? (options.exact_penalty_subproblem ? detail::solve_sl2qp(p, u0, multiplier)
+                                                                       : detail::solve_newton(p, u0, multiplier))
                                    : detail::solve_nlopt(p, u0, options.algorithm);
     if (!sol.u.allFinite() || sol.status == StepStatus::kFailed) {
       sol.u = p.clamp(u1);

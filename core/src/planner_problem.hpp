@@ -98,6 +98,11 @@ struct SolveOutcome {
 /// be met within the box, a projected Newton solve of f + ||c|| itself.
 SolveOutcome solve_newton(const StepProblem& p, const VecN& u0, const lie::Vec6& z0);
 
+/// Own solver, alternative (PlannerOptions::exact_penalty_subproblem): each iteration solves the
+/// exact-penalty SQP subproblem min g^T d + 1/2 d^T H d + ||c + Jc d|| over the box, whose
+/// best-effort regime is a secular equation in the residual norm (sl2qp_solver.cpp).
+SolveOutcome solve_sl2qp(const StepProblem& p, const VecN& u0, const lie::Vec6& z0);
+
 /// NLopt backends on the epsilon-smoothed exact penalty f + sqrt(||c||^2 + eps^2).
 SolveOutcome solve_nlopt(const StepProblem& p, const VecN& u0, Algorithm algorithm);
 

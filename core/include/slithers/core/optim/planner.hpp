@@ -100,6 +100,15 @@ struct PlannerOptions {
   double tolerance = 1e-9;
   /// Iteration cap of one step (inner iterations summed over the outer loop).
   int max_iterations = 200;
+  /// kNewton only. false (default): SQP with a separate penalty-Newton fallback. true: every
+  /// iteration solves the exact-penalty SQP subproblem min g^T d + 1/2 d^T H d + ||c + Jc d||
+  /// over the box, which moves continuously between the exact and the best-effort regime (issue
+  /// 13, part 1): on the twelve paper runs no step reaches the cap (at most 62 iterations against
+  /// 200) and the slowest step takes <= 0.35 ms (against <= 1.9 ms), with the same or lower RMSE;
+  /// but its different start transient leaves the holonomic vertical helix at dt 0.2 in a
+  /// steady state with a joint jerk of 5.45 rad/s^3 (limit 5) and a 2.5x median step time, so it
+  /// is not the default yet (tests/bench/core/step_stats paper --sl2qp).
+  bool exact_penalty_subproblem = false;
 };
 
 /// The robot's state between steps.
