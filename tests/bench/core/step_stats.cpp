@@ -1,0 +1,213 @@
+// step_stats: per-step solve time and iteration distributions of the default planner.
+//
+//   step_stats paper [--repeat R] [--dump]  the twelve paper runs (two robots x three paths x
+//                                            dt 0.1, 0.2; PAPER.md): per run median / p99 / max
+//                                            step time, iterations, statuses, whole-path RMSE,
+//                                            steady (t >= 2 s) largest error, bound violations
+//   step_stats random [--cases N]             random screw-model robots on reachable paths (the
+//                                            generator of tests/core/best_effort_test.cpp):
+//                                            iterations and time distribution, convergence
+//                                            after the first second
+//
+// --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
+// With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
+// its minimum over the R runs, which removes most of the noise of a shared machine; R = 1 is one
+// plain run. Speed is measured here, never asserted in tests.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "random_robot.hpp"
+#include "slithers/core/metrics/metrics.hpp"
+#include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/path/path.hpp"
+
+namespace {
+
+using namespace slithers;
+
+bool g_sl2qp = false;  // --sl2qp: PlannerOptions::exact_penalty_subproblem
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+/// Plans `repeat` times; returns the first run's steps with each step's time the minimum.
+std::vector<optim::StepResult> plan_min_time(const std::shared_ptr<const model::RobotModel>& m, const path::Path& path,
+                                             const optim::PlannerOptions& opt, const optim::State& start, int repeat) {
+  std::vector<optim::StepResult> best;
+  for (int r = 0; r < repeat; ++r) {
+    auto steps = optim::plan_all(m, path, opt, start);
+    if (!steps) {
+      fmt::print(stderr, "error: {}\n", steps.error().message);
+      std::exit(1);
+    }
+    if (r == 0) {
+      best = std::move(*steps);
+    } else {
+      for (std::size_t k = 0; k < best.size(); ++k)
+        best[k].solve_time_us = std::min(best[k].solve_time_us, (*steps)[k].solve_time_us);
+    }
+  }
+  return best;
+}
+
+struct Histogram {
+  std::map<int, int> bins;  // upper edge -> count
+  void add(int it) {
+    int edge = 1;
+    while (edge < it) edge *= 2;
+    ++bins[edge];
+  }
+  std::string str() const {
+    std::string s;
+    for (const auto& [edge, count] : bins) s += fmt::format(" <={}:{}", edge, count);
+    return s;
+  }
+};
+
+int run_paper(int repeat, bool dump) {
+  fmt::print("{:<8} {:<17} {:>4} | {:>7} {:>7} {:>8} {:>6} {:>6} | {:>5} {:>6} | {:>4} {:>4} {:>4} | {:>8} {:>8} | "
+             "{:>9} {:>9} | {:>3} {:>6}\n",
+             "robot", "path", "dt", "med us", "p99 us", "max us", "p99/m", "max/m", "itmax", "itmean", "conv", "best",
+             "maxit", "pos RMSE", "rot RMSE", "st pos", "st rot", "bv", "st jrk");
+  Histogram all;
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    for (double dt : {0.1, 0.2}) {
+      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 20.0;
+        const path::Path path = *path::generate(name, gp);
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        opt.exact_penalty_subproblem = g_sl2qp;
+        const optim::State start = optim::zero_state(*m);
+        const auto steps = plan_min_time(m, path, opt, start, repeat);
+        const metrics::Metrics mt = metrics::compute(*m, steps, start, 2.0);
+        std::vector<double> times;
+        int itmax = 0, counts[4] = {0, 0, 0, 0};
+        double itsum = 0.0;
+        for (const auto& s : steps) {
+          times.push_back(s.solve_time_us);
+          itmax = std::max(itmax, s.iterations);
+          itsum += s.iterations;
+          ++counts[static_cast<int>(s.status)];
+          all.add(s.iterations);
+          if (dump && (s.status != optim::StepStatus::kConverged || s.iterations > 15))
+            fmt::print("   step {:3} t {:5.2f} {:<14} it {:3} {:8.1f} us  pos {:.3e} rot {:.3e}\n", s.step, s.t,
+                       optim::to_string(s.status), s.iterations, s.solve_time_us, s.position_error,
+                       s.rotation_error);
+        }
+        const double med = quantile(times, 0.5), p99 = quantile(times, 0.99), mx = quantile(times, 1.0);
+        fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:8.1f} {:6.1f} {:6.1f} | {:5} {:6.2f} | {:4} {:4} {:4} | "
+                   "{:8.5f} {:8.5f} | {:9.2e} {:9.2e} | {:3} {:6.2f}{}\n",
+                   robot == std::string_view("husky_ur5e") ? "NH" : "H", name, dt, med, p99, mx, p99 / med, mx / med,
+                   itmax, itsum / static_cast<double>(steps.size()), counts[0], counts[1], counts[2],
+                   mt.whole.position_rmse, mt.whole.rotation_rmse, mt.steady.max_position_error,
+                   mt.steady.max_rotation_error, mt.bound_violations,
+                   std::max(mt.steady_max_joint_jerk, mt.steady_max_base_jerk), counts[3] > 0 ? " FAILED STEPS" : "");
+      }
+    }
+  }
+  fmt::print("iterations per step, all runs:{}\n", all.str());
+  return 0;
+}
+
+int run_random(int cases, int repeat, bool verbose) {
+  Histogram hist_all, hist_late;
+  std::vector<double> times;
+  std::size_t late = 0, late_converged = 0, maxit = 0;
+  double worst_late = 0.0;
+  std::string worst_case;
+  const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
+                                   model::BaseKind::kHolonomic};
+  for (int i = 0; i < cases; ++i) {
+    const auto kind = kinds[i % 3];
+    const int joints = 6 + (i / 3) % 2;
+    const double dt = (i / 6) % 2 == 0 ? 0.1 : 0.05;
+    const auto c = testing::random_case(1000u + static_cast<unsigned>(i), kind, joints, dt, 10.0);
+    optim::PlannerOptions opt;
+    opt.dt = c.dt;
+    opt.posture = c.posture;
+    opt.exact_penalty_subproblem = g_sl2qp;
+    const auto steps = plan_min_time(c.model, c.path, opt, c.start, repeat);
+    if (verbose) {
+      int conv = 0, total = 0, itmax = 0;
+      double err = 0.0;
+      for (const auto& s : steps) {
+        if (s.t < 1.0) continue;
+        ++total;
+        conv += s.status == optim::StepStatus::kConverged ? 1 : 0;
+        itmax = std::max(itmax, s.iterations);
+        err = std::max(err, std::max(s.position_error, s.rotation_error));
+      }
+      fmt::print("  {}: t >= 1 s converged {}/{}, largest error {:.2e}, most iterations {}\n", c.description, conv,
+                 total, err, itmax);
+    }
+    for (const auto& s : steps) {
+      times.push_back(s.solve_time_us);
+      hist_all.add(s.iterations);
+      maxit += s.status == optim::StepStatus::kMaxIterations ? 1u : 0u;
+      if (s.t < 1.0) continue;
+      ++late;
+      hist_late.add(s.iterations);
+      const double err = std::max(s.position_error, s.rotation_error);
+      if (s.status == optim::StepStatus::kConverged) ++late_converged;
+      if (err > worst_late) {
+        worst_late = err;
+        worst_case = fmt::format("{} step {} ({})", c.description, s.step, optim::to_string(s.status));
+      }
+    }
+  }
+  fmt::print("random cases: {}, steps: {}\n", cases, times.size());
+  fmt::print("time per step (us): median {:.1f}  p90 {:.1f}  p99 {:.1f}  p99.9 {:.1f}  max {:.1f}\n",
+             quantile(times, 0.5), quantile(times, 0.9), quantile(times, 0.99), quantile(times, 0.999),
+             quantile(times, 1.0));
+  fmt::print("iterations, all steps:{}\n", hist_all.str());
+  fmt::print("iterations, t >= 1 s:{}\n", hist_late.str());
+  fmt::print("max_iterations steps: {}\n", maxit);
+  fmt::print("t >= 1 s: {} of {} converged ({:.3f} %); largest error {:.3e} at {}\n", late_converged, late,
+             100.0 * static_cast<double>(late_converged) / static_cast<double>(std::max<std::size_t>(late, 1)),
+             worst_late, worst_case);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string_view mode = argc > 1 ? argv[1] : "paper";
+  int repeat = 1, cases = 60;
+  bool dump = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--cases" && i + 1 < argc) {
+      cases = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--sl2qp") {
+      g_sl2qp = true;
+    } else if (a == "--dump") {
+      dump = true;
+    } else {
+      fmt::print(stderr, "usage: step_stats paper|random [--sl2qp] [--repeat R] [--cases N] [--dump]\n");
+      return 2;
+    }
+  }
+  if (mode == "paper") return run_paper(repeat, dump);
+  if (mode == "random") return run_random(cases, repeat, dump);
+  fmt::print(stderr, "usage: step_stats paper|random [--sl2qp] [--repeat R] [--cases N] [--dump]\n");
+  return 2;
+}

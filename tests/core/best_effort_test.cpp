@@ -1,0 +1,150 @@
+// Both own solvers (the default, and PlannerOptions::exact_penalty_subproblem of issue 13) on
+// random robots: screw-model arms of 6 and 7 joints (revolute and prismatic, limits that exclude
+// zero for some) on every base kind, following paths made as the forward kinematics of smooth
+// joint and base trajectories within the bounds (tests/support/random_robot.hpp), from random
+// start postures. No step fails, converged steps are within the tolerance, plans are
+// deterministic, robots without acceleration limits never leave their bounds, and the
+// generator's paths are reachable by construction. Convergence rates and the distributions of
+// iterations and time are printed by tests/bench/core/step_stats (`step_stats random [--sl2qp]`),
+// not asserted here: today about 78 % of the steps after the first second converge with either
+// solver, against the issue's 99.9 % (greedy steps lose reachable paths: a different IK branch
+// after the start transient, a differential-drive base that turned away).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "random_robot.hpp"
+#include "slithers/core/kinematics/kinematics.hpp"
+#include "slithers/core/metrics/metrics.hpp"
+#include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/optim/planner.hpp"
+#include "slithers_test.hpp"
+
+namespace slithers {
+namespace {
+
+constexpr unsigned kSeed = 20261218u;
+constexpr int kCasesPerKind = 5;    // x 3 base kinds x {6, 7} joints; dt 0.1 and 0.05 alternating
+constexpr double kDuration = 10.0;  // s
+
+const model::BaseKind kKinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
+                                  model::BaseKind::kHolonomic};
+
+testing::RandomCase make_case(int i, model::BaseKind kind, int joints, bool acceleration_limits = true) {
+  const unsigned seed = kSeed + static_cast<unsigned>(1000 * static_cast<int>(kind) + 100 * joints + i);
+  return testing::random_case(seed, kind, joints, i % 2 == 0 ? 0.1 : 0.05, kDuration, acceleration_limits);
+}
+
+std::vector<testing::RandomCase> all_cases(bool acceleration_limits = true) {
+  std::vector<testing::RandomCase> cases;
+  for (const auto kind : kKinds)
+    for (int joints : {6, 7})
+      for (int i = 0; i < kCasesPerKind; ++i) cases.push_back(make_case(i, kind, joints, acceleration_limits));
+  return cases;
+}
+
+std::vector<optim::StepResult> plan(const testing::RandomCase& c, bool sl2qp) {
+  optim::PlannerOptions opt;
+  opt.dt = c.dt;
+  opt.posture = c.posture;
+  opt.exact_penalty_subproblem = sl2qp;
+  auto steps = optim::plan_all(c.model, c.path, opt, c.start);
+  EXPECT_TRUE(steps.ok()) << c.description << ": " << (steps.ok() ? "" : steps.error().message);
+  return steps.ok() ? *steps : std::vector<optim::StepResult>{};
+}
+
+TEST(RandomRobots, PathsAreReachableByConstruction) {
+  for (const auto& c : all_cases()) {
+    const model::RobotModel& m = *c.model;
+    const int n = m.num_variables(), nb = m.num_base();
+    ASSERT_EQ(c.trajectory.size(), c.path.size()) << c.description;
+    EXPECT_TRUE(m.base_kind == model::BaseKind::kFixed || nb > 0) << c.description;
+    lie::SE3 base = c.trajectory_base_start;
+    for (std::size_t k = 0; k < c.path.size(); ++k) {
+      const Eigen::VectorXd& u = c.trajectory[k];
+      ASSERT_EQ(u.size(), n);
+      const lie::SE3 reached = kinematics::step_fk(m, base, u, c.dt);
+      ASSERT_TRUE(slithers::testing::se3_near(reached, c.path[k].pose, 1e-12)) << c.description << " step " << k;
+      base = kinematics::advance_base(m, base, u.head(nb), c.dt);
+      for (int i = 0; i < n; ++i) {
+        const auto& v = m.variables[static_cast<std::size_t>(i)];
+        const std::string where = c.description + " step " + std::to_string(k) + " " + v.name;
+        if (i < nb) {
+          ASSERT_TRUE(v.velocity.contains(u(i))) << where;
+          if (k >= 1 && std::isfinite(v.max_acceleration)) {
+            ASSERT_LE(std::abs(u(i) - c.trajectory[k - 1](i)), v.max_acceleration * c.dt * (1.0 + 1e-12)) << where;
+          }
+        } else {
+          ASSERT_TRUE(v.position.contains(u(i))) << where;
+          if (k >= 1) {
+            ASSERT_TRUE(v.velocity.contains((u(i) - c.trajectory[k - 1](i)) / c.dt)) << where;
+          }
+          if (k >= 2 && std::isfinite(v.max_acceleration)) {
+            ASSERT_LE(std::abs(u(i) - 2.0 * c.trajectory[k - 1](i) + c.trajectory[k - 2](i)),
+                      v.max_acceleration * c.dt * c.dt * (1.0 + 1e-12))
+                << where;
+          }
+        }
+      }
+    }
+  }
+  // Some joint limit intervals exclude zero, and both joint types occur across the cases.
+  int excluding = 0, prismatic = 0;
+  for (const auto& c : all_cases()) {
+    for (int i = c.model->num_base(); i < c.model->num_variables(); ++i)
+      excluding += c.model->variables[static_cast<std::size_t>(i)].position.contains(0.0) ? 0 : 1;
+    for (const auto& j : c.model->joints) prismatic += j.type == model::JointType::kPrismatic ? 1 : 0;
+  }
+  EXPECT_GT(excluding, 0);
+  EXPECT_GT(prismatic, 0);
+}
+
+class RandomRobotsSolver : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RandomRobotsSolver, StepsNeverFail) {
+  for (const auto& c : all_cases()) {
+    const auto steps = plan(c, GetParam());
+    ASSERT_EQ(steps.size(), c.path.size()) << c.description;
+    for (const auto& s : steps) {
+      ASSERT_TRUE(s.u.allFinite()) << c.description << " step " << s.step;
+      EXPECT_NE(s.status, optim::StepStatus::kFailed) << c.description << " step " << s.step;
+      if (s.status == optim::StepStatus::kConverged) {
+        EXPECT_LE(std::max(s.position_error, s.rotation_error), 2e-9) << c.description << " step " << s.step;
+      }
+    }
+  }
+}
+
+// Without acceleration limits every step's box lies within the variables' own bounds, so a plan
+// never leaves them. (With them, a joint that approaches a position limit faster than it can
+// brake within one step gets a box outside its position interval: the greedy per-step box of
+// planner.hpp, a planner property and not the solver's, which metrics::Metrics reports.)
+TEST_P(RandomRobotsSolver, StepsStayWithinBoundsWithoutAccelerationLimits) {
+  for (const auto& c : all_cases(false)) {
+    const auto steps = plan(c, GetParam());
+    ASSERT_EQ(steps.size(), c.path.size()) << c.description;
+    EXPECT_EQ(metrics::compute(*c.model, steps, c.start, 1.0).bound_violations, 0u) << c.description;
+  }
+}
+
+TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
+  for (const auto kind : kKinds) {
+    const testing::RandomCase c = make_case(3, kind, 7);
+    const auto a = plan(c, GetParam()), b = plan(c, GetParam());
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(a[k].u, b[k].u) << c.description << " step " << k;
+      ASSERT_EQ(a[k].iterations, b[k].iterations) << c.description << " step " << k;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Own, RandomRobotsSolver, ::testing::Values(false, true),
+                         [](const auto& tp) { return std::string(tp.param ? "ExactPenaltySubproblem" : "Default"); });
+
+}  // namespace
+}  // namespace slithers
