@@ -673,11 +673,11 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     return finish_unary(ctx, "DeleteRobot", req->name(), t0, to_grpc_status(s));
   }
 
-    // A call refused before its request is looked at logs the refusal, not the request's fields.
-    bool show_request = false;
   grpc::ServerWriteReactor<v1::PlanResponse>* Plan(grpc::CallbackServerContext* ctx,
                                                    const v1::PlanRequest* req) override {
     const auto t0 = begin(ctx);
+    // A call refused before its request is looked at logs the refusal, not the request's fields.
+    bool show_request = false;
     const auto refuse = [&](grpc::Status status) -> grpc::ServerWriteReactor<v1::PlanResponse>* {
       spdlog::info("Plan peer={} robot={} id={} steps=0 duration_ms={:.1f} status={}", ctx->peer(),
                    !show_request      ? "-"
@@ -690,12 +690,15 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
     if (shared_.draining) return refuse(unavailable_draining());
     if (!shared_.try_acquire()) {
       return refuse({grpc::StatusCode::RESOURCE_EXHAUSTED,
-    show_request = true;
                      fmt::format("server busy: {} Plan/Track calls in progress (limit {}); retry later",
                                  shared_.config.max_concurrent_plans, shared_.config.max_concurrent_plans)});
     }
+    show_request = true;
     auto job = prepare_plan(*shared_.repo, shared_.config.max_path_length, *req);
     if (!job) {
+      shared_.abandon();
+      return refuse(to_grpc_status(job.error()));
+    }
     const std::size_t bytes = plan_bytes(*job);
     if (!shared_.try_reserve(bytes)) {
       shared_.abandon();
@@ -705,12 +708,9 @@ class PlannerServiceImpl final : public v1::PlannerService::CallbackService {
                                  bytes >> 20, shared_.config.max_inflight_bytes >> 20,
                                  shared_.inflight_bytes.load() >> 20)});
     }
-      shared_.abandon();
-      return refuse(to_grpc_status(job.error()));
-      shared_.unreserve(bytes);
-    }
     auto planner = optim::StepPlanner::create(job->model, job->options, job->start);
     if (!planner) {
+      shared_.unreserve(bytes);
       shared_.abandon();
       return refuse(to_grpc_status(planner.error()));
     }
@@ -772,12 +772,12 @@ void apply_limits(const ServerConfig& c, grpc::ServerBuilder& builder) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, to_ms(c.max_connection_age_seconds));
     if (c.max_connection_age_grace_seconds > 0.0) {
       builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, to_ms(c.max_connection_age_grace_seconds));
-  // gRPC sets SO_REUSEPORT by default on Linux: a second server on a port in use would start and
-  // share it. Off, binding fails and start-up says so.
-  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
     }
   }
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, c.max_streams_per_connection);
+  // gRPC sets SO_REUSEPORT by default on Linux: a second server on a port in use would start and
+  // share it. Off, binding fails and start-up says so.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
 }
 
 /// Adds the replica id to the initial metadata of the calls whose handlers are not ours (the
