@@ -13,7 +13,7 @@ build=(cmake g++ make ninja-build pkg-config git ca-certificates
        liburdfdom-dev libcli11-dev libssl-dev)
 test=(libgtest-dev libgmock-dev googletest libbenchmark-dev
       liborocos-kdl-dev libkdl-parser-dev yamllint openssl procps curl python3 python3-yaml
-      docker-compose)
+      docker-compose kubernetes-client)
 runtime=(libnlopt-cxx0 libspdlog1.10 libfmt9 libgrpc++1.51 libgrpc29 libprotobuf32
          liburdfdom-model3.0 libssl3 ca-certificates)
 container=(podman debootstrap buildah fuse-overlayfs uidmap)

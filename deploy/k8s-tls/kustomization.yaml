@@ -8,10 +8,15 @@
 # exec probes; the CLI takes its TLS settings from the SLITHERS_TLS_* variables set below.
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
-resources:
+# `bases` and `patchesJson6902` (not `resources` and `patches`): the forms every kustomize
+# renders, Debian 12's kubectl 1.20 (kustomize v2) included, which the manifest test uses; newer
+# kustomize versions accept them with a deprecation note.
+bases:
   - ../k8s
-patches:
-  - path: tls-patch.yaml
-    target:
+patchesJson6902:
+  - target:
+      group: apps
+      version: v1
       kind: Deployment
       name: slithers
+    path: tls-patch.yaml

@@ -21,11 +21,11 @@ endif()
 add_test(NAME DeployManifestsAgree
          COMMAND ${SLITHERS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_manifests.py ${PROJECT_SOURCE_DIR})
 
-# Offline rendering of deploy/k8s with `kubectl kustomize` (skipped when kubectl is absent).
+# Offline rendering of deploy/k8s and deploy/k8s-tls with `kubectl kustomize` (Debian's
+# kubernetes-client, from scripts/install-deps.sh test; fails when kubectl is absent).
 add_test(NAME DeployKustomizeRenders
          COMMAND ${SLITHERS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_manifests.py ${PROJECT_SOURCE_DIR}
                  --kustomize)
-set_tests_properties(DeployKustomizeRenders PROPERTIES SKIP_RETURN_CODE 77)
 
 # deploy/compose.yaml against a real Compose implementation's schema (docker-compose 1.29, Debian's
 # docker-compose package, offline: `config -q` only parses and validates). Fails when absent:

@@ -8,7 +8,7 @@ deploy/image-e2e.sh builds must all agree.
 
   check_manifests.py SOURCE_DIR            the checks (unittest; PyYAML)
   check_manifests.py SOURCE_DIR --kustomize also render deploy/k8s with `kubectl kustomize`
-                                           (exit 77 = skipped when kubectl is absent)
+                                           (fails when kubectl is absent)
 """
 import json
 import os
@@ -486,8 +486,8 @@ class Compose(unittest.TestCase):
 def kustomize():
     kubectl = shutil.which("kubectl")
     if not kubectl:
-        print("kubectl not found: skipped")
-        return 77
+        print("kubectl not found (scripts/install-deps.sh test installs Debian's kubernetes-client)")
+        return 1
     env = dict(os.environ, KUBECONFIG=os.devnull)
     out = subprocess.run([kubectl, "kustomize", K8S], capture_output=True, text=True, env=env, timeout=60)
     if out.returncode != 0:
