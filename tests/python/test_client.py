@@ -323,3 +323,32 @@ def test_help_is_useful() -> None:
                 slithers.Error, slithers.read_path_csv):
         assert obj.__doc__ and len(obj.__doc__) > 40, obj
     assert "(N, 7)" in slithers.Client.plan.__doc__
+
+
+def test_not_found_stays_not_found_with_3000_hosted_models(start_server, tmp_path: Path) -> None:
+    """grpcio with default settings refuses metadata over 8 KiB: a NOT_FOUND that listed every
+    hosted model reached it as RESOURCE_EXHAUSTED. The message is bounded and lists nothing."""
+    models = tmp_path / "many"
+    models.mkdir()
+    with slithers.Client(start_server().target) as c:
+        husky = c.get_robot("husky_ur5e")
+    for i in range(3000):
+        m = dict(husky, name=f"site_robot_{i:04}")
+        (models / f"site_robot_{i:04}.json").write_text(json.dumps(m))
+    server = start_server("--model-dir", str(models), "--max-models", "4000", "--max-repository-bytes", "1073741824")
+    channel = grpc.insecure_channel(server.target)  # every option at grpcio's default
+    try:
+        from slithers.v1 import planner_pb2, planner_pb2_grpc
+
+        stub = planner_pb2_grpc.PlannerServiceStub(channel)
+        assert len(stub.ListRobots(planner_pb2.ListRobotsRequest(), timeout=60).robots) >= 3000
+        with pytest.raises(grpc.RpcError) as e:
+            stub.GetRobot(planner_pb2.GetRobotRequest(name="ghost"), timeout=60)
+        assert e.value.code() == grpc.StatusCode.NOT_FOUND, e.value.details()
+        assert len(e.value.details().encode()) <= 512
+        assert "site_robot_" not in e.value.details()
+    finally:
+        channel.close()
+    with slithers.Client(server.target) as c, pytest.raises(slithers.NotFound) as nf:
+        c.plan("ghost", "sine")
+    assert "site_robot_" not in str(nf.value)
