@@ -12,9 +12,10 @@
 /// With Options::lb_policy = "round_robin" each call (each Plan) goes to the next ready replica.
 ///
 /// Errors are slithers::Status / slithers::Result<T>. gRPC status codes map onto Code 1:1 where
-/// Code has the code; the others (UNKNOWN, ABORTED, OUT_OF_RANGE, UNIMPLEMENTED, DATA_LOSS) map to
-/// kInternal with the gRPC code's name in the message. Messages are the server's own (they name
-/// the field), unchanged; callers that show them to humans add the target themselves.
+/// Code has the code; OUT_OF_RANGE maps to kInvalidArgument and the others (UNKNOWN, ABORTED,
+/// UNIMPLEMENTED, DATA_LOSS) to kInternal, with the gRPC code's name in the message. Messages are
+/// the server's own (they name the field), unchanged; callers that show them to humans add the
+/// target themselves.
 ///
 /// Thread safety: a Client may be used from many threads at once (one channel, shared).
 
@@ -40,7 +41,7 @@ namespace slithers::client {
 /// Name of the initial-metadata key in which a server reports which replica served a call.
 inline constexpr std::string_view kReplicaMetadataKey = "x-slithers-replica";
 
-/// Retry of idempotent calls (reads and Plan) that failed with UNAVAILABLE: exponential backoff
+/// Retry of idempotent calls (reads, PutRobot and Plan) that failed with UNAVAILABLE: exponential backoff
 /// initial * multiplier^(attempt-1), capped at max_backoff, with +-20 % jitter.
 struct RetryPolicy {
   int max_attempts = 4;  ///< total attempts, >= 1 (1 = no retry)
@@ -56,7 +57,7 @@ struct Options {
   std::string lb_policy;
   /// Deadline of each unary call (list/get/put/delete/health). 0 = none.
   std::chrono::milliseconds call_timeout{30'000};
-  /// Deadline of each Plan attempt (the whole stream). 0 = none.
+  /// Deadline of each Plan attempt (the whole stream) and of a Track session. 0 = none.
   std::chrono::milliseconds plan_timeout{0};
   /// Largest message sent or received (bytes), > 0.
   int max_message_bytes = 64 * 1024 * 1024;
@@ -116,14 +117,18 @@ struct PlanRequest {
   /// The path: a named generator when set, else the explicit timed poses in `poses`.
   std::optional<GeneratedPath> generator;
   path::Path poses;
-  /// Planner options; fields left empty take the server's defaults for the model.
+  /// Planner options. The vectors left empty (lambda_v, lambda_p, posture) take the server's
+  /// defaults for the model; every scalar is sent as it is, dt included (so an explicit path's
+  /// first step lasts options.dt, not the path's own spacing). headroom, headroom_weight and
+  /// exact_penalty_subproblem are not sent: the server uses their defaults.
   optim::PlannerOptions options;
   /// Start state; unset = at rest at the world origin (optim::zero_state).
   std::optional<optim::State> start;
   /// Start (s) of the summary's steady-state window; unset = the server's default (2 s).
   std::optional<double> steady_start;
   /// Up to this many already-solved steps may share one response message (throughput; the
-  /// server never holds steps back to fill one). 0 or 1 = one step per message.
+  /// server never holds steps back to fill one). 0 or 1 = one step per message; the server caps
+  /// it at 256.
   unsigned max_steps_per_message = 16;
   /// Optional id for the server's logs.
   std::string request_id;
@@ -182,9 +187,9 @@ class TrackSession {
   TrackSession(TrackSession&&) noexcept;
   TrackSession& operator=(TrackSession&&) noexcept;
 
-  /// Sends the goal world_T_goal for path time t (s), reached after dt seconds (<= 0: the
-  /// options' dt), optionally with the robot's measured state so that this step starts from
-  /// reality; waits for the server's answer.
+  /// Sends the goal world_T_goal for path time t (s), reached after dt seconds (<= 0: t minus
+  /// the previous goal's t; for the first goal the options' dt), optionally with the robot's
+  /// measured state so that this step starts from reality; waits for the server's answer.
   Result<TrackReply> step(const lie::SE3& world_T_goal, double t, double dt = 0.0,
                           const std::optional<optim::State>& measured = std::nullopt);
   /// Half-closes the stream and returns the call's final status.

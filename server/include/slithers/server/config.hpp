@@ -46,9 +46,9 @@ struct ServerConfig {
   /// Concurrent streams on one HTTP/2 connection.
   int max_streams_per_connection = 128;             ///< --max-streams-per-connection
   /// A Track session that has not sent its TrackStart this long after it opened is ended
-  /// (DEADLINE_EXCEEDED), freeing its admission slot.
+  /// (cancelled: the client sees CANCELLED; the log says why), freeing its admission slot.
   double track_start_timeout_seconds = 5.0;         ///< --track-start-timeout-seconds
-  /// A started Track session with no goal for this long is ended (DEADLINE_EXCEEDED). 0 = only
+  /// A started Track session with no goal for this long is ended (CANCELLED, as above). 0 = only
   /// the --max-track-seconds ceiling.
   double track_idle_timeout_seconds = 60.0;         ///< --track-idle-timeout-seconds
   /// Memory all Plan calls in progress may hold for their paths, requests and queued steps
@@ -92,7 +92,9 @@ struct ParsedConfig {
 /// SLITHERS_MAX_CONNECTION_AGE_SECONDS, SLITHERS_MAX_CONNECTION_AGE_GRACE_SECONDS,
 /// SLITHERS_MAX_STREAMS_PER_CONNECTION, SLITHERS_LOG_FORMAT, SLITHERS_TRACK_START_TIMEOUT_SECONDS,
 /// SLITHERS_TRACK_IDLE_TIMEOUT_SECONDS, SLITHERS_MAX_INFLIGHT_BYTES, SLITHERS_MAX_MODEL_BYTES,
-/// SLITHERS_MAX_MODELS, SLITHERS_MAX_REPOSITORY_BYTES as fallbacks.
+/// SLITHERS_MAX_MODELS, SLITHERS_MAX_REPOSITORY_BYTES and the security ones named at their fields
+/// (SLITHERS_TLS_CERT, SLITHERS_TLS_KEY, SLITHERS_TLS_CLIENT_CA, SLITHERS_AUTH_TOKEN_FILE,
+/// SLITHERS_AUTH_SCOPE) as fallbacks; SLITHERS_AUTH_TOKEN is read from the environment only.
 ParsedConfig parse_config(int argc, const char* const* argv);
 
 /// Checks ranges; messages name the flag.

@@ -30,7 +30,8 @@ inline constexpr const char* kReplicaMetadataKey = "x-slithers-replica";
 class Server {
  public:
   /// Opens the model repository, binds the listen address and starts serving (health SERVING).
-  /// UNAVAILABLE if the address cannot be bound; repository errors as ModelRepository::open.
+  /// UNAVAILABLE if the address cannot be bound; a bad config as validate(); TLS and token file
+  /// errors as make_server_credentials / Authorizer::create; repository errors as ModelRepository::open.
   static Result<std::unique_ptr<Server>> start(const ServerConfig& config);
   ~Server();  ///< shutdown(0 s) if still running
   Server(const Server&) = delete;
@@ -42,8 +43,9 @@ class Server {
   ModelRepository& models();
 
   /// Graceful stop: health NOT_SERVING, new calls refused with UNAVAILABLE, in-flight Plan/Track
-  /// calls get up to `grace` to finish, then they are stopped (UNAVAILABLE) and the server shuts
-  /// down. Idempotent and thread-safe; returns when the server has stopped.
+  /// calls get up to `grace` to finish, then they are stopped (a Plan ends UNAVAILABLE; a Track
+  /// session is cancelled, the client sees CANCELLED) and the server shuts down. Idempotent and
+  /// thread-safe; returns when the server has stopped.
   void shutdown(std::chrono::milliseconds grace);
   void shutdown();  ///< with config().grace_seconds
   bool shutting_down() const;

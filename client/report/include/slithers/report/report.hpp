@@ -42,7 +42,7 @@ struct ReportSettings {
   std::vector<double> lambda_e;  ///< pose-error weights [rx, ry, rz, x, y, z]
   std::vector<double> lambda_v;  ///< motion weights, one per variable
   std::vector<double> lambda_p;  ///< posture weights, one per variable
-  std::vector<double> posture;   ///< home posture, one per variable
+  std::vector<double> posture;   ///< posture (PlannerOptions::posture), one per variable
   double lambda_j = std::numeric_limits<double>::quiet_NaN();
   std::string error_model;  ///< "geodesic" or "paper"
   std::string algorithm;    ///< "newton", "slsqp", ...

@@ -17,7 +17,9 @@ namespace slithers::model {
 struct UrdfImportOptions {
   std::string name;       ///< model name; empty = the URDF robot's name
   std::string base_link;  ///< frame of the mobile base (the arm's chain starts here); empty = root link
-  std::string tip_link;   ///< end effector; empty = the last link of the longest chain below base_link
+  /// End effector; empty = the last link of the longest chain below base_link (a tie between
+  /// chains with different joints is INVALID_ARGUMENT: name the tip).
+  std::string tip_link;
   BaseKind base_kind = BaseKind::kFixed;
   /// Velocity bounds of the base variables, in order (omega, v) or (omega, vx, vy); empty = the
   /// defaults (omega in [-pi, pi] rad/s, linear in [-1, 1] m/s).
@@ -28,8 +30,8 @@ struct UrdfImportOptions {
 
 /// `urdf` is either the URDF XML text or a path to a file (text is recognised by a leading '<'
 /// after whitespace). INVALID_ARGUMENT with a clear message for malformed XML, a missing link,
-/// a tip not below the base, mimic / floating / planar joints in the chain; NOT_FOUND for a
-/// missing file.
+/// a tip not below the base, mimic / floating / planar joints in the chain, a directory; NOT_FOUND
+/// for a missing or unreadable file; FAILED_PRECONDITION in a build without urdfdom.
 Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& options);
 
 }  // namespace slithers::model

@@ -47,7 +47,7 @@ namespace slithers::optim {
 
 /// How the 6-vector pose error e is formed from reached T and goal G.
 enum class ErrorModel {
-  kGeodesic,  ///< e = Log(G^-1 T) on SE(3) (right-invariant, a true distance; default)
+  kGeodesic,  ///< e = Log(G^-1 T) on SE(3): the error in the goal frame, the same in any world frame (default)
   kPaper,     ///< e = Log(T) - Log(G): the paper's Eq. (13); discontinuous where an angle crosses pi
 };
 std::string_view to_string(ErrorModel m) noexcept;
@@ -98,7 +98,7 @@ struct PlannerOptions {
   Algorithm algorithm = Algorithm::kNewton;
   /// Pose error at which a step counts as converged (rad and m, max norm of e).
   double tolerance = 1e-9;
-  /// Iteration cap of one step (inner iterations summed over the outer loop).
+  /// Iteration cap of one step (own solvers: iterations; NLopt: objective evaluations).
   int max_iterations = 200;
   /// kNewton only. false (default): SQP with a separate penalty-Newton fallback. true: every
   /// iteration solves the exact-penalty SQP subproblem min g^T d + 1/2 d^T H d + ||c + Jc d||
@@ -120,8 +120,8 @@ struct State {
 State zero_state(const model::RobotModel& model);
 /// Checks sizes, finiteness and that the base rotation is orthonormal; messages start with
 /// `field`. A state outside the variables' position/velocity bounds is valid: a measured state
-/// is noisy, and a robot at its velocity bound reads slightly beyond it. The planner plans the
-/// next step back inside (the box below) and flags the step (StepResult::start_outside).
+/// is noisy, and a robot at its velocity bound reads slightly beyond it. The planner moves back
+/// inside as fast as the rate bounds allow (the box below) and flags the step (StepResult::start_outside).
 Status validate(const State& state, const model::RobotModel& model, std::string_view field = "start");
 
 /// Fills defaults for a model and checks every field against it (sizes, finiteness, ranges);
@@ -135,7 +135,7 @@ enum class StepStatus {
   kConverged,      ///< pose error within tolerance
   kBestEffort,     ///< goal not reachable within this step's bounds: best exact-penalty trade-off
   kMaxIterations,  ///< iteration cap reached before convergence
-  kFailed,         ///< the solver failed (NaN, NLopt error): u kept from the previous step
+  kFailed,         ///< the solver failed (NaN, NLopt error): the previous u, clamped into this step's box
 };
 std::string_view to_string(StepStatus s) noexcept;
 

@@ -90,8 +90,8 @@ Result<v1::RobotModel> model_from_json(std::string_view json, std::string_view s
 // ----- planning inputs -----
 
 /// Every field of the proto set. The proto carries what a client may choose; the core's
-/// headroom and headroom_weight are not in it (a server always uses their defaults), so only
-/// options with default headroom round-trip through it.
+/// headroom, headroom_weight and exact_penalty_subproblem are not in it (a server always uses
+/// their defaults), so only options with those defaults round-trip through it.
 v1::PlannerOptions to_proto(const optim::PlannerOptions& options);
 /// Fills defaults and validates against the model (optim::resolve). `default_dt` is used when
 /// options.dt is unset (see default_dt()); `start`, when given, is the start state the default
