@@ -7,7 +7,8 @@
 //  - full disk: the server runs in a private mount namespace (`unshare -m`) with a 256 KiB tmpfs
 //    on its model directory, filled up from outside through /proc/PID/root;
 //  - read-only: a bind mount of the directory onto itself in the server's namespace, remounted
-//    read-only while it runs (`nsenter -t PID -m mount -o remount,ro,bind`);
+//    read-only while it runs (`nsenter -t PID -m -r mount -o remount,ro,bind`: -r takes the
+//    server's root too, so the path means the same inside a chroot);
 //  - unwritable: the server under uid/gid 65534 (`setpriv`) and a directory chmod 0555.
 // A mechanism that is not available here is a GTEST_SKIP with the reason.
 #include <google/protobuf/util/message_differencer.h>
@@ -172,7 +173,7 @@ TEST(DiskFaults, ReadOnlyDirectoryGivesFailedPreconditionAndKeepsServing) {
   Client c(server.address());
   const auto a = variant("kept", 1);
   ASSERT_TRUE(c.put(a).ok());
-  const auto ro = run({"nsenter", "-t", std::to_string(server.pid()), "-m", "mount", "-o", "remount,ro,bind", dir});
+  const auto ro = run({"nsenter", "-t", std::to_string(server.pid()), "-m", "-r", "mount", "-o", "remount,ro,bind", dir});
   ASSERT_EQ(ro.exit_code, 0) << "remount read-only: " << ro.output;
 
   EXPECT_TRUE(fails_naming_dir(c.put(variant("new", 2)), grpc::StatusCode::FAILED_PRECONDITION, dir));
@@ -182,7 +183,7 @@ TEST(DiskFaults, ReadOnlyDirectoryGivesFailedPreconditionAndKeepsServing) {
   EXPECT_FALSE(c.get("new").has_value());
   EXPECT_TRUE(c.plans());
 
-  const auto rw = run({"nsenter", "-t", std::to_string(server.pid()), "-m", "mount", "-o", "remount,rw,bind", dir});
+  const auto rw = run({"nsenter", "-t", std::to_string(server.pid()), "-m", "-r", "mount", "-o", "remount,rw,bind", dir});
   ASSERT_EQ(rw.exit_code, 0) << "remount read-write: " << rw.output;
   EXPECT_TRUE(c.put(variant("new", 4)).ok());
   EXPECT_TRUE(same_model(c.get("new"), variant("new", 4)));
