@@ -11,10 +11,14 @@ class PlannerServiceStub(object):
     ---------------------------------------------------------------------------------------------
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
-    FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
-    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
-    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
+    FAILED_PRECONDITION (changing a built-in model; a model directory the server cannot write; a
+    URDF import on a server built without URDF support), RESOURCE_EXHAUSTED (path over the server's
+    limit, too many concurrent Plan/Track calls, the in-flight memory budget, the model size, count
+    and repository caps, a full disk), DEADLINE_EXCEEDED (the client's deadline or the server's
+    ceiling), CANCELLED (also: a Track session the server ended, e.g. by its start or idle timeout),
+    UNAVAILABLE (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or
+    unknown), PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant, a
+    server bug; an unexpected I/O error storing a model).
     """
 
     def __init__(self, channel):
@@ -61,10 +65,14 @@ class PlannerServiceServicer(object):
     ---------------------------------------------------------------------------------------------
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
-    FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
-    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
-    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
+    FAILED_PRECONDITION (changing a built-in model; a model directory the server cannot write; a
+    URDF import on a server built without URDF support), RESOURCE_EXHAUSTED (path over the server's
+    limit, too many concurrent Plan/Track calls, the in-flight memory budget, the model size, count
+    and repository caps, a full disk), DEADLINE_EXCEEDED (the client's deadline or the server's
+    ceiling), CANCELLED (also: a Track session the server ended, e.g. by its start or idle timeout),
+    UNAVAILABLE (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or
+    unknown), PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant, a
+    server bug; an unexpected I/O error storing a model).
     """
 
     def ListRobots(self, request, context):
@@ -81,7 +89,8 @@ class PlannerServiceServicer(object):
         raise NotImplementedError('Method not implemented!')
 
     def PutRobot(self, request, context):
-        """Creates or replaces a hosted model and persists it in the model repository.
+        """Creates or replaces a hosted model and persists it in the model repository (a server without
+        --model-dir keeps it in memory only).
         """
         context.set_code(grpc.StatusCode.UNIMPLEMENTED)
         context.set_details('Method not implemented!')
@@ -96,7 +105,8 @@ class PlannerServiceServicer(object):
 
     def Plan(self, request, context):
         """Plans a whole path: streams each step as soon as it is solved, then the summary.
-        Deterministic: the same request gives the same steps bit for bit (safe to retry).
+        Deterministic: the same request gives the same steps bit for bit (safe to retry); only the
+        timings (solve_time_us, the summary's solve times and wall_time_s) and replica_id differ.
         """
         context.set_code(grpc.StatusCode.UNIMPLEMENTED)
         context.set_details('Method not implemented!')
@@ -156,10 +166,14 @@ class PlannerService(object):
     ---------------------------------------------------------------------------------------------
 
     Status codes: INVALID_ARGUMENT (bad field, message names it), NOT_FOUND (unknown robot),
-    FAILED_PRECONDITION (changing a built-in model), RESOURCE_EXHAUSTED (path over the server's
-    limit, too many concurrent plans, server limits), DEADLINE_EXCEEDED, CANCELLED, UNAVAILABLE
-    (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or unknown),
-    PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant; a server bug).
+    FAILED_PRECONDITION (changing a built-in model; a model directory the server cannot write; a
+    URDF import on a server built without URDF support), RESOURCE_EXHAUSTED (path over the server's
+    limit, too many concurrent Plan/Track calls, the in-flight memory budget, the model size, count
+    and repository caps, a full disk), DEADLINE_EXCEEDED (the client's deadline or the server's
+    ceiling), CANCELLED (also: a Track session the server ended, e.g. by its start or idle timeout),
+    UNAVAILABLE (shutting down), UNAUTHENTICATED (a token is needed and missing, malformed or
+    unknown), PERMISSION_DENIED (a read-only token on a write), INTERNAL (a broken invariant, a
+    server bug; an unexpected I/O error storing a model).
     """
 
     @staticmethod
