@@ -221,8 +221,13 @@ TEST(Hardening, JsonLogFormatWritesOneEscapedObjectALine) {
 TEST(Hardening, SilentTrackStreamsAreEndedAfterTheStartTimeoutAndPlansGetThrough) {
   ScratchDir dir;
   constexpr int kSlots = 64;
-  auto server = Server::start(dir.path(), {"--log-level", "info", "--track-start-timeout-seconds", "2",
-                                           "--max-concurrent-plans", std::to_string(kSlots)});
+  // The start timeout leaves a loaded machine time to admit all the silent streams before the
+  // first Plan probe: a probe admitted while they still arrive would take the slot one of them
+  // needs (that stream would be refused, not ended by the timeout).
+  constexpr int kStartTimeoutSeconds = 6;
+  auto server = Server::start(dir.path(), {"--log-level", "info", "--track-start-timeout-seconds",
+                                           std::to_string(kStartTimeoutSeconds), "--max-concurrent-plans",
+                                           std::to_string(kSlots)});
   struct Silent {
     grpc::ClientContext ctx;
     std::unique_ptr<grpc::ClientReaderWriter<v1::TrackRequest, v1::TrackResponse>> stream;
@@ -239,6 +244,7 @@ TEST(Hardening, SilentTrackStreamsAreEndedAfterTheStartTimeoutAndPlansGetThrough
     silent.push_back(std::move(s));
   }
   // Once the server has them all they hold every slot: a Plan is refused ...
+  std::this_thread::sleep_for(std::chrono::seconds(2));
   const auto plan = generated_request("husky_ur5e", "sine", 1.0, 0.1);
   grpc::Status refused;
   EXPECT_TRUE(eventually(
@@ -246,7 +252,7 @@ TEST(Hardening, SilentTrackStreamsAreEndedAfterTheStartTimeoutAndPlansGetThrough
         refused = run_plan(*stub, plan).status;
         return refused.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
       },
-      std::chrono::seconds(10)))
+      std::chrono::seconds(kStartTimeoutSeconds - 3)))
       << refused.error_message();
   // ... until the start timeout ends them.
   for (auto& s : silent) {
@@ -255,7 +261,8 @@ TEST(Hardening, SilentTrackStreamsAreEndedAfterTheStartTimeoutAndPlansGetThrough
     EXPECT_EQ(s->stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
   }
   EXPECT_TRUE(eventually([&] { return run_plan(*stub, plan).status.ok(); }, std::chrono::seconds(30)));
-  EXPECT_NE(server.log().find("no TrackStart within 2 s of opening the session (--track-start-timeout-seconds)"),
+  EXPECT_NE(server.log().find("no TrackStart within " + std::to_string(kStartTimeoutSeconds) +
+                              " s of opening the session (--track-start-timeout-seconds)"),
             std::string::npos)
       << server.log();
 }
