@@ -158,8 +158,6 @@ class RowReader {
     return out;
   }
 
-  bool has_more() const { return next_ < fields_.size(); }
-
   const std::optional<Error>& error() const { return error_; }
 
  private:
@@ -290,6 +288,7 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
   std::string line;
   std::size_t line_no = 0;
   bool have_header = false;
+  bool has_bounds = false, has_excess = false;
   std::string_view view;
   std::vector<std::string_view> fields;
   while (detail::next_record(in, line, line_no, view, fields)) {
@@ -308,6 +307,10 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
       }
       header_names.assign(fields.begin(), fields.end());
       have_header = true;
+      // The limit columns, where a file has them, come right after `status`, in this order.
+      const std::size_t n = names.size();
+      has_bounds = header_names.size() > n && header_names[n] == kLimitColumns[0];
+      has_excess = has_bounds && header_names.size() > n + 1 && header_names[n + 1] == kLimitColumns[1];
       continue;
     }
 
@@ -329,8 +332,8 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
     s.solve_time_us = row.number();
     s.iterations = row.count();
     s.status = row.status();
-    if (row.has_more() && header_names[names.size()] == kLimitColumns[0]) s.active_bounds = row.active_bounds(model);
-    if (row.has_more() && header_names[names.size() + 1] == kLimitColumns[1]) s.start_outside = row.state_excess(model);
+    if (has_bounds) s.active_bounds = row.active_bounds(model);
+    if (has_excess) s.start_outside = row.state_excess(model);
     if (row.error()) return *row.error();
     out.push_back(std::move(s));
   }

@@ -142,6 +142,20 @@ TEST(TrajectoryCsv, LimitColumnsNameVariablesKindsAndSides) {
   EXPECT_EQ((*r)[0].start_outside, s.start_outside);
 }
 
+TEST(TrajectoryCsv, AnotherColumnAfterStatusIsNotReadAsALimitColumn) {
+  // Found by fuzz_trajectory_csv: one unknown column after `status` was indexed past the header.
+  const auto m = small_model();
+  std::ostringstream out;
+  write_trajectory_row(out, literal_step(), m);
+  std::string row = out.str();
+  row.resize(row.size() - 3);
+  const auto r = parse(std::string(kHeaderV1) + ",note\n" + row + ",hello\n", m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_TRUE((*r)[0].active_bounds.empty());
+  EXPECT_TRUE((*r)[0].start_outside.empty());
+}
+
 TEST(TrajectoryCsv, FilesWithoutTheLimitColumnsStillRead) {
   const auto m = small_model();
   std::ostringstream out;
