@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fails when a tracked file refers to something outside the checkout: the development reference
-# folder beside it (../shared), the variable that used to point there, an absolute path into a
+# folder beside it (shared/, one level up), the variable that used to point there, an absolute path into a
 # developer's machine, or a CMake path that climbs out of the source tree. A user's clone has
 # nothing beside it, so a build, test, benchmark, fuzz seed or tool that reads such a path works
 # for its author and fails for everyone else. Run by scripts/test.sh and by ctest (SelfContained).
