@@ -24,16 +24,6 @@ using testing::steps_identical;
 using testing::test_config;
 using Clock = std::chrono::steady_clock;
 
-/// Polls `pred` every 10 ms for up to `timeout`.
-template <typename Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout) {
-  const auto give_up = Clock::now() + timeout;
-  while (!pred()) {
-    if (Clock::now() >= give_up) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
 
 /// The server is idle and still plans correctly (compared bit for bit with the core planner).
 ::testing::AssertionResult serves_a_correct_plan(testing::LiveServer& live) {

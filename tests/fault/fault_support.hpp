@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <thread>
 #include <optional>
 #include <string>
 #include <vector>
@@ -113,5 +114,16 @@ std::vector<std::string> list_dir(const std::string& dir);
 
 /// True for a leftover temporary file of the model repository (".<name>.json.tmp.XXXXXX").
 bool is_repository_temp_file(const std::string& file_name);
+
+/// Polls `pred` every 10 ms until it holds (true) or `timeout` has passed (false).
+template <typename Pred, typename Rep, typename Period>
+bool eventually(Pred pred, std::chrono::duration<Rep, Period> timeout) {
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() >= give_up) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 }  // namespace slithers::fault

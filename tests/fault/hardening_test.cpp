@@ -29,15 +29,6 @@ std::unique_ptr<v1::PlannerService::Stub> stub_for(const Server& s) {
   return v1::PlannerService::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
 }
 
-template <typename Pred>
-bool eventually(Pred pred, std::chrono::seconds timeout) {
-  const auto give_up = Clock::now() + timeout;
-  while (!pred()) {
-    if (Clock::now() >= give_up) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
-}
 
 grpc::Status list_robots(v1::PlannerService::Stub& stub) {
   grpc::ClientContext ctx;
