@@ -37,9 +37,20 @@ for group in "$@"; do
   esac
 done
 
+# Packages wanted only for a command they install: a machine that already has the command from
+# another package (kubectl from Kubernetes' own repository, say) keeps it, since installing
+# Debian's package over it would fail on the shared file.
+declare -A for_command=([kubernetes-client]=kubectl [docker-compose]=docker-compose)
+
 missing=()
 for p in "${want[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" && continue
+  cmd="${for_command[$p]:-}"
+  if [ -n "$cmd" ] && command -v "$cmd" >/dev/null 2>&1; then
+    echo "install-deps: $p skipped: $cmd is already installed ($(command -v "$cmd"))"
+    continue
+  fi
+  missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#want[@]} packages present"
