@@ -400,10 +400,17 @@ Result<PlanSummary> plan(std::shared_ptr<const model::RobotModel> model, const p
   if (auto s = path::validate(path); !s) return s.error();
   auto planner = StepPlanner::create(std::move(model), options, start);
   if (!planner) return planner.error();
+  return run(*planner, path, on_step);
+}
+
+double step_duration(const path::Path& path, std::size_t i, double first_dt) {
+  return i == 0 ? first_dt : path[i].t - path[i - 1].t;
+}
+
+PlanSummary run(StepPlanner& planner, const path::Path& path, const StepCallback& on_step) {
   PlanSummary summary;
   for (std::size_t i = 0; i < path.size(); ++i) {
-    const double h = i == 0 ? planner->options().dt : path[i].t - path[i - 1].t;
-    const StepResult r = planner->step(path[i].pose, path[i].t, h);
+    const StepResult r = planner.step(path[i].pose, path[i].t, step_duration(path, i, planner.options().dt));
     ++summary.steps_solved;
     if (on_step && !on_step(r)) {
       summary.cancelled = true;

@@ -239,9 +239,17 @@ struct PlanSummary {
   bool cancelled = false;
 };
 
-/// Runs the step loop over a path from `start`: step i aims at path[i], with duration
-/// options.dt for i = 0 and path[i].t - path[i-1].t after. Deterministic: the same input gives
-/// the same output bit for bit. Validates the path first.
+/// Duration of step i of `path`: `first_dt` (the planner's options.dt) for i = 0, from the start
+/// state to the first goal; path[i].t - path[i-1].t after.
+double step_duration(const path::Path& path, std::size_t i, double first_dt);
+
+/// The step loop, the one behind plan() and the server's Plan call: steps `planner` through
+/// path in order (step_duration), calling `on_step` after each until it returns false.
+/// `path` must be valid (path::validate). Deterministic: the same input gives the same output
+/// bit for bit.
+PlanSummary run(StepPlanner& planner, const path::Path& path, const StepCallback& on_step);
+
+/// Runs the step loop over a path from `start`: validates the path, creates the planner, run().
 Result<PlanSummary> plan(std::shared_ptr<const model::RobotModel> model, const path::Path& path,
                          const PlannerOptions& options, const State& start, const StepCallback& on_step);
 
