@@ -12,8 +12,7 @@ add_library(slithers_server_lib
   src/model_repository.cpp
   src/requests.cpp
   src/security.cpp
-  src/server.cpp
-  src/status.cpp)
+  src/server.cpp)
 add_library(slithers::server ALIAS slithers_server_lib)
 target_include_directories(slithers_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_server_lib

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "slithers/convert/protocol.hpp"
+
 namespace slithers::server {
 namespace {
 
@@ -117,20 +119,17 @@ void warn_if_expired(const X509* cert, std::string_view flag, const std::string&
 
 // ----- tokens -----
 
-bool token_char_ok(char c) { return c >= 0x21 && c <= 0x7e; }
-
-/// Checks one token's length and characters; `where` prefixes the message (never the token).
+/// Checks one token's length and characters (convert::find_bad_token_char); `where` prefixes the
+/// message (never the token).
 Status check_token(std::string_view token, std::string_view where) {
   if (token.size() < kMinTokenLength) {
     return invalid_argument(
         fmt::format("{}: token is {} characters, at least {} required", where, token.size(), kMinTokenLength));
   }
-  for (std::size_t i = 0; i < token.size(); ++i) {
-    if (!token_char_ok(token[i])) {
-      return invalid_argument(fmt::format(
-          "{}: token character {} is not printable ASCII (0x21..0x7e expected, got 0x{:02x})", where, i + 1,
-          static_cast<unsigned>(static_cast<unsigned char>(token[i]))));
-    }
+  if (const std::size_t i = convert::find_bad_token_char(token); i != std::string_view::npos) {
+    return invalid_argument(fmt::format(
+        "{}: token character {} is not printable ASCII (0x21..0x7e expected, got 0x{:02x})", where, i + 1,
+        static_cast<unsigned>(static_cast<unsigned char>(token[i]))));
   }
   return Status::Ok();
 }
@@ -333,7 +332,7 @@ Status Authorizer::check(const grpc::ServerContextBase& ctx, std::string_view me
   if (!enabled()) return Status::Ok();
   std::vector<std::string_view> values;
   const auto& md = ctx.client_metadata();
-  const auto range = md.equal_range(grpc::string_ref(kAuthorizationMetadataKey));
+  const auto range = md.equal_range(grpc::string_ref(convert::kAuthorizationMetadataKey));
   for (auto it = range.first; it != range.second; ++it) values.emplace_back(it->second.data(), it->second.size());
   return check(values, method, ctx.peer());
 }
@@ -356,7 +355,7 @@ Status Authorizer::check(const std::vector<std::string_view>& authorization, std
   }
   const std::string_view value = authorization.front();
   const std::size_t space = value.find(' ');
-  if (space == std::string_view::npos || !iequals(value.substr(0, space), "Bearer")) {
+  if (space == std::string_view::npos || !iequals(value.substr(0, space), convert::kBearerScheme)) {
     return refuse(Code::kUnauthenticated, "malformed credentials: expected 'authorization: Bearer <token>'");
   }
   std::string_view token = value.substr(space + 1);

@@ -18,18 +18,21 @@
 #include <utility>
 
 #include "slithers/convert/convert.hpp"
+#include "slithers/convert/protocol.hpp"
+#include "slithers/convert/status.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/server/logging.hpp"
 #include "slithers/server/requests.hpp"
 #include "slithers/server/security.hpp"
-#include "slithers/server/status.hpp"
 #include "slithers/v1/planner.grpc.pb.h"
 
 namespace slithers::server {
 namespace {
 
 namespace v1 = ::slithers::v1;
+using convert::kReplicaMetadataKey;
+using convert::to_grpc_status;
 using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) {

@@ -13,7 +13,7 @@
 #include "service_test_support.hpp"
 #include "slithers/convert/convert.hpp"
 #include "slithers/core/path/path.hpp"
-#include "slithers/server/status.hpp"
+#include "slithers/convert/status.hpp"
 #include "slithers_test.hpp"
 
 namespace slithers::testing {
@@ -52,7 +52,7 @@ class ManyModels : public ::testing::Test {
 
   static void expect_bounded_not_found(const grpc::Status& s, const std::string& field) {
     EXPECT_EQ(s.error_code(), StatusCode::NOT_FOUND) << s.error_message();
-    EXPECT_LE(s.error_message().size(), server::kMaxStatusMessageBytes);
+    EXPECT_LE(s.error_message().size(), convert::kMaxStatusMessageBytes);
     EXPECT_NE(s.error_message().find(field + ": no hosted robot 'ghost'"), std::string::npos) << s.error_message();
     EXPECT_EQ(s.error_message().find("site_robot_"), std::string::npos) << "the message lists hosted models";
   }
@@ -115,19 +115,9 @@ TEST_F(Contract, StatusMessagesAreBoundedWhateverTheRequestEchoes) {
   auto req = generated_request("husky_ur5e", std::string(100000, 'x'), 1.0);
   const auto got = run_plan(*live_->stub, req);
   EXPECT_EQ(got.status.error_code(), StatusCode::INVALID_ARGUMENT) << got.status.error_message();
-  EXPECT_LE(got.status.error_message().size(), server::kMaxStatusMessageBytes);
+  EXPECT_LE(got.status.error_message().size(), convert::kMaxStatusMessageBytes);
   EXPECT_NE(got.status.error_message().find("path.generator.name"), std::string::npos) << got.status.error_message();
   EXPECT_NE(got.status.error_message().find("[truncated]"), std::string::npos) << got.status.error_message();
-}
-
-TEST_F(Contract, BoundedMessageCutsAtACharacterBoundary) {
-  const std::string text = std::string(500, 'a') + "\xC3\xA9\xC3\xA9\xC3\xA9\xC3\xA9\xC3\xA9\xC3\xA9\xC3\xA9\xC3\xA9";
-  const std::string cut = server::bounded_status_message(text + std::string(100, 'b'));
-  EXPECT_LE(cut.size(), server::kMaxStatusMessageBytes);
-  const std::string body = cut.substr(0, cut.find("... [truncated]"));
-  ASSERT_FALSE(body.empty());
-  EXPECT_NE(static_cast<unsigned char>(body.back()) & 0xC0U, 0xC0U) << "cut after a lead byte";
-  EXPECT_EQ(server::bounded_status_message("short"), "short");
 }
 
 TEST_F(Contract, MaxStepsPerMessageIsCappedNotRefused) {

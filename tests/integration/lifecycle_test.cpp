@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "service_test_support.hpp"
+#include "slithers/convert/protocol.hpp"
 
 namespace slithers::testing {
 namespace {
@@ -91,16 +92,16 @@ TEST(ServiceLifecycle, HealthAnswersCarryTheReplicaIdLikeEveryOtherCall) {
   ASSERT_TRUE(live->health->Check(&ctx, req, &resp).ok());
   EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
   const auto& md = ctx.GetServerInitialMetadata();
-  ASSERT_EQ(md.count(server::kReplicaMetadataKey), 1U);
-  EXPECT_EQ(std::string(md.find(server::kReplicaMetadataKey)->second.data(),
-                        md.find(server::kReplicaMetadataKey)->second.size()),
+  ASSERT_EQ(md.count(convert::kReplicaMetadataKey), 1U);
+  EXPECT_EQ(std::string(md.find(convert::kReplicaMetadataKey)->second.data(),
+                        md.find(convert::kReplicaMetadataKey)->second.size()),
             "test-replica");
   // The planner's own calls carry it exactly once too (the interceptor leaves them alone).
   grpc::ClientContext list_ctx;
   v1::ListRobotsRequest list_req;
   v1::ListRobotsResponse list_resp;
   ASSERT_TRUE(live->stub->ListRobots(&list_ctx, list_req, &list_resp).ok());
-  EXPECT_EQ(list_ctx.GetServerInitialMetadata().count(server::kReplicaMetadataKey), 1U);
+  EXPECT_EQ(list_ctx.GetServerInitialMetadata().count(convert::kReplicaMetadataKey), 1U);
 }
 
 TEST(ServiceLifecycle, HealthServingThenNotServingDuringShutdown) {

@@ -31,12 +31,10 @@
 
 namespace slithers::server {
 
-/// Fewest characters of a token.
+/// Fewest characters of a token the server accepts (the characters: convert::is_token_char).
 inline constexpr std::size_t kMinTokenLength = 16;
 /// Largest token file, certificate, key or CA file read (bytes).
 inline constexpr std::size_t kMaxSecurityFileBytes = 1 << 20;
-/// The metadata key of the bearer token (lower case, as gRPC delivers it).
-inline constexpr const char* kAuthorizationMetadataKey = "authorization";
 
 enum class Role { kRead, kWrite };
 enum class AuthScope { kWrites, kAll };

@@ -24,8 +24,6 @@ namespace slithers::server {
 inline constexpr std::size_t kPlanQueueCapacity = 256;
 /// Health service name of the planner (the overall status "" follows it).
 inline constexpr const char* kHealthServiceName = "slithers.v1.PlannerService";
-/// Response initial-metadata key carrying the replica id.
-inline constexpr const char* kReplicaMetadataKey = "x-slithers-replica";
 
 class Server {
  public:
