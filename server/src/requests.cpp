@@ -138,6 +138,36 @@ Result<TrackSetup> prepare_track(const ModelRepository& repo, const v1::TrackSta
   return setup;
 }
 
+Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t index, double last_t, double first_dt,
+                                     const model::RobotModel& model) {
+  TrackStep step;
+  step.field = fmt::format("goal[{}]", index);
+  const std::string& field = step.field;
+  if (!std::isfinite(goal.t())) return invalid_argument(fmt::format("{}.t: must be finite, got {}", field, goal.t()));
+  if (index > 0 && !(goal.t() > last_t)) {
+    return invalid_argument(
+        fmt::format("{}.t: times must strictly increase, got {} after {}", field, goal.t(), last_t));
+  }
+  if (!goal.has_goal()) return invalid_argument(fmt::format("{}.goal: required (world_T_goal)", field));
+  auto pose = convert::pose_from_proto(goal.goal(), field + ".goal");
+  if (!pose) return std::move(pose).error();
+  step.goal = *pose;
+  step.t = goal.t();
+  step.dt = index == 0 ? first_dt : goal.t() - last_t;
+  if (goal.has_dt()) {
+    if (!std::isfinite(goal.dt()) || !(goal.dt() > 0.0)) {
+      return invalid_argument(fmt::format("{}.dt: must be finite and > 0 (s), got {}", field, goal.dt()));
+    }
+    step.dt = goal.dt();
+  }
+  if (goal.has_measured()) {
+    auto measured = convert::state_from_proto(goal.measured(), model, field + ".measured");
+    if (!measured) return std::move(measured).error();
+    step.measured = std::move(measured).value();
+  }
+  return step;
+}
+
 Result<std::shared_ptr<const model::RobotModel>> model_from_put_request(const v1::PutRobotRequest& req,
                                                                          std::string* label) {
   auto m = model_of(req, label);

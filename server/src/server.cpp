@@ -531,35 +531,20 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     return Status::Ok();
   }
 
+  /// Solves one goal (checked by prepare_track_goal) and puts its step in response_.
   Status step(const v1::TrackGoal& goal) {
-    const std::string field = fmt::format("goal[{}]", goals_);
     ++messages_;
-    if (!std::isfinite(goal.t())) return invalid_argument(fmt::format("{}.t: must be finite, got {}", field, goal.t()));
-    if (goals_ > 0 && !(goal.t() > last_t_)) {
-      return invalid_argument(
-          fmt::format("{}.t: times must strictly increase, got {} after {}", field, goal.t(), last_t_));
-    }
-    if (!goal.has_goal()) return invalid_argument(fmt::format("{}.goal: required (world_T_goal)", field));
-    auto pose = convert::pose_from_proto(goal.goal(), field + ".goal");
-    if (!pose) return std::move(pose).error();
-    double h = goals_ == 0 ? planner_->options().dt : goal.t() - last_t_;
-    if (goal.has_dt()) {
-      if (!std::isfinite(goal.dt()) || !(goal.dt() > 0.0)) {
-        return invalid_argument(fmt::format("{}.dt: must be finite and > 0 (s), got {}", field, goal.dt()));
-      }
-      h = goal.dt();
-    }
-    if (goal.has_measured()) {
-      auto measured = convert::state_from_proto(goal.measured(), planner_->model(), field + ".measured");
-      if (!measured) return std::move(measured).error();
-      if (auto s = planner_->set_measured_state(*measured); !s) {
-        return convert::prefix_error(s.error(), field + ".measured", "measured");
+    auto next = prepare_track_goal(goal, goals_, last_t_, planner_->options().dt, planner_->model());
+    if (!next) return std::move(next).error();
+    if (next->measured) {
+      if (auto s = planner_->set_measured_state(*next->measured); !s) {
+        return convert::prefix_error(s.error(), next->field + ".measured", "measured");
       }
     }
-    const optim::StepResult r = planner_->step(*pose, goal.t(), h);
+    const optim::StepResult r = planner_->step(next->goal, next->t, next->dt);
     shared_.steps_total.fetch_add(1, std::memory_order_relaxed);
     sum_sq_position_ += r.position_error * r.position_error;
-    last_t_ = goal.t();
+    last_t_ = next->t;
     ++goals_;
     response_.Clear();
     convert::to_proto(r, response_.mutable_step());

@@ -12,14 +12,13 @@
 ///                          and model_to_json -> model_from_json -> model_from_proto ->
 ///                          make_shared_model (the repository file), giving the same model.
 ///   3  a Track session  -> up to 4 TrackRequests, each [u16 little-endian length][bytes]: a
-///                          start, then goals handled as the server's Track handler does (goal
-///                          pose, optional dt, optional measured state), one step each.
+///                          start, then goals handled as the server's Track handler does
+///                          (prepare_track_goal, the measured state), one step each.
 /// Inputs that do not parse as the message are skipped (gRPC would reject them).
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -103,24 +102,20 @@ void track(const std::uint8_t* data, std::size_t size) {
   check_step(planner->step(goal, 0.0), planner->model());
 }
 
-/// The goal handling of the server's Track handler (server.cpp TrackCall::step); false = the
-/// session ends with an error.
+/// The goal handling of the server's Track handler (track_call.cpp: prepare_track_goal, then
+/// the measured state and the step); false = the session ends with an error.
 bool track_goal(optim::StepPlanner& planner, const v1::TrackGoal& goal, int index, double* last_t) {
-  if (!std::isfinite(goal.t()) || (index > 0 && !(goal.t() > *last_t)) || !goal.has_goal()) return false;
-  auto pose = convert::pose_from_proto(goal.goal(), "goal.goal");
-  if (!pose) return false;
-  double h = index == 0 ? planner.options().dt : goal.t() - *last_t;
-  if (goal.has_dt()) {
-    if (!std::isfinite(goal.dt()) || !(goal.dt() > 0.0)) return false;
-    h = goal.dt();
+  auto next = server::prepare_track_goal(goal, static_cast<std::size_t>(index), *last_t, planner.options().dt,
+                                         planner.model());
+  if (!next) {
+    SLITHERS_FUZZ_CHECK(!next.error().message.empty(), "an error without a message");
+    return false;
   }
-  if (goal.has_measured()) {
-    auto measured = convert::state_from_proto(goal.measured(), planner.model(), "goal.measured");
-    if (!measured) return false;
-    if (auto s = planner.set_measured_state(*measured); !s) return false;
+  if (next->measured) {
+    if (auto s = planner.set_measured_state(*next->measured); !s) return false;
   }
-  check_step(planner.step(*pose, goal.t(), h), planner.model());
-  *last_t = goal.t();
+  check_step(planner.step(next->goal, next->t, next->dt), planner.model());
+  *last_t = next->t;
   return true;
 }
 

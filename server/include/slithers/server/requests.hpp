@@ -7,9 +7,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "slithers/core/lie/se3.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/core/path/path.hpp"
@@ -52,6 +54,22 @@ struct TrackSetup {
 
 /// TrackStart -> TrackSetup (fields are named "start.<field>").
 Result<TrackSetup> prepare_track(const ModelRepository& repo, const v1::TrackStart& start);
+
+/// A validated TrackGoal: the step the session solves next.
+struct TrackStep {
+  std::string field;  ///< "goal[<index>]", the prefix of this goal's fields in messages
+  lie::SE3 goal;      ///< world_T_goal
+  double t = 0.0;     ///< s
+  double dt = 0.0;    ///< the step's duration (s)
+  std::optional<optim::State> measured;
+};
+
+/// Goal number `index` (from 0) of a session on `model` -> TrackStep. t must be finite and, after
+/// the first goal, greater than `last_t` (the previous goal's); goal is required; the step lasts
+/// goal.dt when set (finite, > 0), else t - last_t, else (the first goal) `first_dt`; measured,
+/// when set, is a state of `model`.
+Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t index, double last_t, double first_dt,
+                                     const model::RobotModel& model);
 
 /// PutRobotRequest -> a validated, shareable model (from the Protobuf model or the URDF text).
 /// `label` receives a name for logs even when validation fails.
