@@ -7,12 +7,16 @@ find_package(CLI11 CONFIG QUIET)
 find_package(OpenSSL REQUIRED)
 
 add_library(slithers_server_lib
+  src/admission.cpp
   src/config.cpp
   src/logging.cpp
+  src/model_calls.cpp
   src/model_repository.cpp
+  src/plan_call.cpp
   src/requests.cpp
   src/security.cpp
-  src/server.cpp)
+  src/server.cpp
+  src/track_call.cpp)
 add_library(slithers::server ALIAS slithers_server_lib)
 target_include_directories(slithers_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_server_lib
