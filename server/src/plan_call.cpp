@@ -93,30 +93,37 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
     pump();
   }
 
-  /// The solver thread: solves the steps in order with this call's checks between them, then
-  /// sets the final status.
+  /// The solver thread: the core's step loop (optim::run) with this call's checks between steps,
+  /// then the final status.
   void run() {
     bool by_ceiling = false;
     const auto deadline = call_deadline(*ctx_, shared_.config.max_plan_seconds, &by_ceiling);
     const std::size_t n = job_.path.size();
     bool deadline_hit = false;
-    for (std::size_t i = 0; i < n; ++i) {
+    // Checked before each step: not stopped, deadline not reached. optim::run asks its callback
+    // after a step, so the callback's last word is the check for the next one (none after the
+    // last step: a plan that solved every step ends OK).
+    const auto may_step = [&] {
+      if (solved_ == n) return true;
       {
         std::lock_guard l(mu_);
-        if (stop_ != Stop::kNone) break;
+        if (stop_ != Stop::kNone) return false;
       }
       if (std::chrono::system_clock::now() >= deadline) {
         deadline_hit = true;
-        break;
+        return false;
       }
-      const double h = i == 0 ? job_.options.dt : job_.path[i].t - job_.path[i - 1].t;
-      const optim::StepResult r = planner_.step(job_.path[i].pose, job_.path[i].t, h);
-      shared_.steps_total.fetch_add(1, std::memory_order_relaxed);
-      accumulator_.add(r);
-      ++solved_;
-      v1::StepResult pr;
-      convert::to_proto(r, &pr);
-      if (!push(std::move(pr))) break;
+      return true;
+    };
+    if (may_step()) {
+      optim::run(planner_, job_.path, [&](const optim::StepResult& r) {
+        shared_.steps_total.fetch_add(1, std::memory_order_relaxed);
+        accumulator_.add(r);
+        ++solved_;
+        v1::StepResult pr;
+        convert::to_proto(r, &pr);
+        return push(std::move(pr)) && may_step();
+      });
     }
     {
       std::lock_guard l(mu_);

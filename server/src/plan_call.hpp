@@ -1,9 +1,10 @@
 #pragma once
 /// @file plan_call.hpp
 /// The Plan call (private to server/src): admission, request checks (prepare_plan), then one
-/// solver thread that feeds a bounded queue drained by the callback writer (MEASURED.md: 2.6x the
-/// steps/s of synchronous writes); the queue bounds the memory a slow reader can make the server
-/// hold. Cancellation, deadlines and shutdown are checked between steps.
+/// solver thread that drives the core's step loop (optim::run, the loop of optim::plan too) and
+/// feeds a bounded queue drained by the callback writer (MEASURED.md: 2.6x the steps/s of
+/// synchronous writes); the queue bounds the memory a slow reader can make the server hold.
+/// Cancellation, deadlines and shutdown are checked between steps.
 
 #include <grpcpp/grpcpp.h>
 
