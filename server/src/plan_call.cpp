@@ -17,7 +17,6 @@
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/server/logging.hpp"
 #include "slithers/server/requests.hpp"
-#include "slithers/server/server.hpp"
 
 namespace slithers::server {
 namespace {

@@ -8,10 +8,15 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <cstddef>
+
 #include "admission.hpp"
 #include "slithers/v1/planner.grpc.pb.h"
 
 namespace slithers::server {
+
+/// Solved steps a Plan may hold queued for a slow reader before its solver waits.
+inline constexpr std::size_t kPlanQueueCapacity = 256;
 
 /// Serves one Plan call: its reactor, or a refusal (auth, draining, busy, a bad request, over the
 /// in-flight budget) that finishes at once.

@@ -3,10 +3,11 @@
 /// The SLITHERS gRPC server: slithers.v1.PlannerService (callback API), grpc.health.v1.Health
 /// and server reflection, hosting the models of a ModelRepository.
 ///
-/// Plan runs one solver thread per call that feeds a bounded queue drained by the callback
-/// writer (MEASURED.md: 2.6x the steps/s of synchronous writes); the queue bounds the memory a
-/// slow reader can make the server hold. Cancellation, deadlines and shutdown are checked between
-/// steps.
+/// This header shows no gRPC or Protobuf type. Inside server/src each call has its file:
+/// admission.* (what every call goes through: token check, draining, slots, the calls shutdown
+/// stops), plan_call.*, track_call.*, model_calls.* (the unary model calls) and server.cpp
+/// (start-up and shutdown). Requests are checked in requests.hpp; statuses are mapped in
+/// slithers/convert/status.hpp.
 
 #include <chrono>
 #include <cstdint>
@@ -16,12 +17,9 @@
 #include "slithers/core/result.hpp"
 #include "slithers/server/config.hpp"
 #include "slithers/server/model_repository.hpp"
-#include "slithers/server/requests.hpp"
 
 namespace slithers::server {
 
-/// Solved steps a Plan may hold queued for a slow reader before its solver waits.
-inline constexpr std::size_t kPlanQueueCapacity = 256;
 /// Health service name of the planner (the overall status "" follows it).
 inline constexpr const char* kHealthServiceName = "slithers.v1.PlannerService";
 
