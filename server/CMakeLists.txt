@@ -1,5 +1,15 @@
 # slithers_server_lib: the gRPC service, the model repository and the configuration;
-# slithers-server: a thin main() around it.
+# slithers-server: a thin main() around it. One source per job (server/src):
+#   admission.cpp         what every call goes through: token check, draining, slots, shutdown
+#   plan_call.cpp         Plan
+#   track_call.cpp        Track
+#   model_calls.cpp       ListRobots, GetRobot, PutRobot, DeleteRobot
+#   requests.cpp          the checks of the requests
+#   model_repository.cpp  the hosted models
+#   config.cpp            flags and environment
+#   security.cpp          TLS and tokens
+#   logging.cpp           log lines and the crash report
+#   server.cpp            start-up: builder, limits, interceptors, Server's lifecycle
 find_package(gRPC CONFIG REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 CONFIG QUIET)

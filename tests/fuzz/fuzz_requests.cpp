@@ -74,11 +74,12 @@ void plan(const std::uint8_t* data, std::size_t size) {
   auto planner = optim::StepPlanner::create(job->model, bounded(job->options), job->start);
   SLITHERS_FUZZ_CHECK(planner.ok(), "prepare_plan accepted a job that StepPlanner::create rejects: " +
                                         planner.error().message);
-  // The server's loop (server.cpp PlanCall::run), cut short.
-  for (std::size_t i = 0; i < std::min(job->path.size(), kMaxPlanSteps); ++i) {
-    const double h = i == 0 ? job->options.dt : job->path[i].t - job->path[i - 1].t;
-    check_step(planner->step(job->path[i].pose, job->path[i].t, h), *job->model);
-  }
+  // The server's loop (optim::run, as plan_call.cpp drives it), cut short.
+  std::size_t steps = 0;
+  optim::run(*planner, job->path, [&](const optim::StepResult& r) {
+    check_step(r, *job->model);
+    return ++steps < kMaxPlanSteps;
+  });
 }
 
 std::optional<optim::StepPlanner> track_start(const v1::TrackStart& start) {
