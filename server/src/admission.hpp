@@ -21,6 +21,7 @@
 #include <string>
 #include <string_view>
 #include <thread>
+#include <utility>
 
 #include "slithers/convert/status.hpp"
 #include "slithers/core/result.hpp"
