@@ -5,6 +5,7 @@
 /// service maps them 1:1 (see STYLE.md §4).
 
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -29,13 +30,32 @@ enum class Code {
 const char* code_name(Code code) noexcept;
 
 struct Error {
+  Error() = default;
+  Error(Code c, std::string m, std::string f = {})
+      : code(c), message(std::move(m)), field(std::move(f)) {}
+
   Code code = Code::kInternal;
-  std::string message;  ///< names the field and says expected vs got
+  std::string message;  ///< the whole text: names the field and says expected vs got
+  /// The field the error is about, as a path relative to what the reporting function was given
+  /// ("lambda_v[3]", "variables[2].position"); `message` then starts with "<field>: ". Empty:
+  /// the error is not about one field. A caller that passed that input as one of its own fields
+  /// places the error inside it with within().
+  std::string field;
 };
 
 inline Error invalid_argument(std::string message) {
   return Error{Code::kInvalidArgument, std::move(message)};
 }
+
+/// INVALID_ARGUMENT about `field`: message "<field>: <what>".
+Error invalid_field(std::string field, std::string_view what);
+
+/// `error` as seen by a caller that passed the reporting function's input as its field
+/// `parent`: the field path becomes parent.field (parent[i] for an index path "[i]..."), and the
+/// message changes accordingly; an error about no field becomes one about `parent`.
+/// within(invalid_field("lambda_v", "expected 8 values"), "options") is the error of
+/// invalid_field("options.lambda_v", "expected 8 values"). An empty parent changes nothing.
+Error within(Error error, std::string_view parent);
 
 /// Either a value or an Error. Invariant: exactly one of the two is held.
 template <typename T>
