@@ -104,7 +104,7 @@ Result<model::RobotModel> read_model_file(const std::string& file) {
   }
   auto m = convert::model_from_proto(*msg, file);
   if (!m) return std::move(m).error();
-  return m;
+  return **m;
 }
 
 std::string model_json(const model::RobotModel& m) { return convert::model_to_json(convert::to_proto(m)); }
@@ -403,8 +403,8 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, 
   // that a bad flag is named as the flag.
   const optim::State start = s.start.value_or(optim::zero_state(m));
   auto resolved = optim::resolve(o, m, &start);
-  if (!resolved) return cli_field_error(resolved.error());
-  s.options = std::move(resolved).value();
+  if (!resolved) return cli_field_error(within(std::move(resolved).error(), "options"));
+  s.options = *resolved;
   return s;
 }
 
@@ -424,7 +424,8 @@ std::string trajectory_csv(const model::RobotModel& m, const std::vector<optim::
 #ifdef SLITHERS_HAVE_REPORT
 report::ReportSettings report_settings(const PlanSetup& setup, const std::string& robot, const std::string& path,
                                        const std::string& server) {
-  auto settings = report::settings_from_options(setup.options);
+  report::ReportSettings settings;
+  settings.options = setup.options;
   settings.robot = robot;
   settings.path = path;
   settings.source = "slithers plan via " + server;

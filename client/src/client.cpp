@@ -256,7 +256,7 @@ Result<RobotEntry> Client::get_robot(std::string_view name) const {
   if (!resp) return std::move(resp).error();
   auto m = convert::model_from_proto(resp->model(), "model");
   if (!m) return Error{Code::kInternal, "server sent an invalid model: " + m.error().message};
-  return RobotEntry{std::move(m).value(), resp->builtin()};
+  return RobotEntry{**m, resp->builtin()};
 }
 
 namespace {
@@ -264,7 +264,7 @@ Result<PutReply> put_reply(Result<v1::PutRobotResponse> resp) {
   if (!resp) return std::move(resp).error();
   auto m = convert::model_from_proto(resp->model(), "model");
   if (!m) return Error{Code::kInternal, "server sent an invalid model: " + m.error().message};
-  return PutReply{std::move(m).value(), resp->created()};
+  return PutReply{**m, resp->created()};
 }
 }  // namespace
 

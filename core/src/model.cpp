@@ -74,97 +74,96 @@ bool valid_name_char(char c) {
 
 Status check_interval(const Interval& iv, const std::string& field) {
   if (std::isnan(iv.lower) || std::isnan(iv.upper))
-    return invalid_argument(fmt::format("{}: bounds must not be NaN", field));
+    return invalid_field(field, "bounds must not be NaN");
   if (iv.lower > iv.upper)
-    return invalid_argument(fmt::format("{}: lower bound {} is greater than upper bound {}", field, iv.lower, iv.upper));
+    return invalid_field(field, fmt::format("lower bound {} is greater than upper bound {}", iv.lower, iv.upper));
   if (iv.lower == kInf || iv.upper == -kInf)
-    return invalid_argument(fmt::format("{}: empty interval [{}, {}]", field, iv.lower, iv.upper));
+    return invalid_field(field, fmt::format("empty interval [{}, {}]", iv.lower, iv.upper));
   return {};
 }
 
 }  // namespace
 
 Status validate(const RobotModel& m) {
-  if (m.name.empty()) return invalid_argument("name: must not be empty");
-  if (m.name.size() > 64) return invalid_argument(fmt::format("name: at most 64 characters, got {}", m.name.size()));
+  if (m.name.empty()) return invalid_field("name", "must not be empty");
+  if (m.name.size() > 64) return invalid_field("name", fmt::format("at most 64 characters, got {}", m.name.size()));
   for (char c : m.name) {
     if (!valid_name_char(c))
-      return invalid_argument(fmt::format("name: only letters, digits, '_', '-' and '.' are allowed, got '{}'", m.name));
+      return invalid_field("name", fmt::format("only letters, digits, '_', '-' and '.' are allowed, got '{}'", m.name));
   }
-  if (m.name == "." || m.name == "..") return invalid_argument("name: '.' and '..' are not model names");
+  if (m.name == "." || m.name == "..") return invalid_field("name", "'.' and '..' are not model names");
   const int nb = m.num_base();
   const int expected = nb + m.num_joints();
   if (m.num_variables() != expected) {
-    return invalid_argument(fmt::format(
-        "variables: expected {} ({} base variables for a {} base + {} joints), got {}", expected, nb,
+    return invalid_field("variables", fmt::format(
+        "expected {} ({} base variables for a {} base + {} joints), got {}", expected, nb,
         to_string(m.base_kind), m.num_joints(), m.num_variables()));
   }
-  if (expected == 0) return invalid_argument("variables: a model needs at least one variable");
+  if (expected == 0) return invalid_field("variables", "a model needs at least one variable");
   if (expected > kMaxVariables)
-    return invalid_argument(fmt::format("variables: at most {} supported, got {}", kMaxVariables, expected));
+    return invalid_field("variables", fmt::format("at most {} supported, got {}", kMaxVariables, expected));
   std::unordered_set<std::string> names;
   for (int i = 0; i < m.num_variables(); ++i) {
     const Variable& v = m.variables[static_cast<std::size_t>(i)];
     const std::string field = fmt::format("variables[{}]", i);
-    if (v.name.empty()) return invalid_argument(field + ".name: must not be empty");
+    if (v.name.empty()) return invalid_field(field + ".name", "must not be empty");
     if (!names.insert(v.name).second)
-      return invalid_argument(fmt::format("{}.name: duplicate variable name '{}'", field, v.name));
+      return invalid_field(field + ".name", fmt::format("duplicate variable name '{}'", v.name));
     if (auto s = check_interval(v.position, field + ".position"); !s) return s;
     if (auto s = check_interval(v.velocity, field + ".velocity"); !s) return s;
     if (std::isnan(v.max_acceleration) || v.max_acceleration <= 0.0)
-      return invalid_argument(
-          fmt::format("{}.max_acceleration: must be > 0 (or infinite for none), got {}", field, v.max_acceleration));
+      return invalid_field(field + ".max_acceleration",
+                           fmt::format("must be > 0 (or infinite for none), got {}", v.max_acceleration));
     if (i < nb) {
       if (v.position.bounded())
-        return invalid_argument(fmt::format(
-            "{}.position: base variable '{}' is a velocity and has no position bounds", field, v.name));
+        return invalid_field(field + ".position",
+                             fmt::format("base variable '{}' is a velocity and has no position bounds", v.name));
       if (!std::isfinite(v.velocity.lower) || !std::isfinite(v.velocity.upper))
-        return invalid_argument(
-            fmt::format("{}.velocity: base variable '{}' needs finite velocity bounds", field, v.name));
+        return invalid_field(field + ".velocity", fmt::format("base variable '{}' needs finite velocity bounds", v.name));
     }
   }
   for (int i = 0; i < m.num_joints(); ++i) {
     const Joint& j = m.joints[static_cast<std::size_t>(i)];
     const std::string field = fmt::format("joints[{}].screw", i);
-    if (!j.screw.allFinite()) return invalid_argument(field + ": must be finite");
+    if (!j.screw.allFinite()) return invalid_field(field, "must be finite");
     const double wn = j.screw.head<3>().norm();
     if (j.type == JointType::kRevolute) {
       if (std::abs(wn - 1.0) > kUnitTol)
-        return invalid_argument(fmt::format(
-            "{}: angular part must be a unit vector for a revolute joint, got norm {}", field, wn));
+        return invalid_field(field, fmt::format("angular part must be a unit vector for a revolute joint, got norm {}", wn));
       // Space-form screw of a pure rotation: v = -w x p is orthogonal to w (no pitch).
       const double pitch = j.screw.head<3>().dot(j.screw.tail<3>());
       if (std::abs(pitch) > kUnitTol)
-        return invalid_argument(fmt::format(
-            "{}: revolute joint with pitch {} (w . v must be 0; v = -w x p for an axis through p)", field, pitch));
+        return invalid_field(
+            field, fmt::format("revolute joint with pitch {} (w . v must be 0; v = -w x p for an axis through p)", pitch));
     } else {
       if (wn > kUnitTol)
-        return invalid_argument(
-            fmt::format("{}: prismatic joint must have no rotation, got angular norm {}", field, wn));
+        return invalid_field(field, fmt::format("prismatic joint must have no rotation, got angular norm {}", wn));
       const double vn = j.screw.tail<3>().norm();
       if (std::abs(vn - 1.0) > kUnitTol)
-        return invalid_argument(
-            fmt::format("{}: linear part must be a unit vector for a prismatic joint, got norm {}", field, vn));
+        return invalid_field(field, fmt::format("linear part must be a unit vector for a prismatic joint, got norm {}", vn));
     }
   }
   const lie::Mat3& R = m.home.rotation();
-  if (!R.allFinite() || !m.home.translation().allFinite()) return invalid_argument("home: must be finite");
+  if (!R.allFinite() || !m.home.translation().allFinite()) return invalid_field("home", "must be finite");
   const double ortho = (R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff();
   if (ortho > 1e-6 || R.determinant() < 0.0)
-    return invalid_argument(fmt::format("home.rotation: must be a rotation matrix (|R^T R - I| = {}, det = {})",
-                                        ortho, R.determinant()));
+    return invalid_field("home.rotation", fmt::format("must be a rotation matrix (|R^T R - I| = {}, det = {})", ortho,
+                                                      R.determinant()));
   if (m.home_posture.size() != 0) {
     if (m.home_posture.size() != m.num_variables()) {
-      return invalid_argument(fmt::format("home_posture: expected {} values (one per variable) or none, got {}",
-                                          m.num_variables(), m.home_posture.size()));
+      return invalid_field("home_posture", fmt::format("expected {} values (one per variable) or none, got {}",
+                                                      m.num_variables(), m.home_posture.size()));
     }
     for (int i = 0; i < m.num_variables(); ++i) {
       const Variable& v = m.variables[static_cast<std::size_t>(i)];
       const Interval& iv = i < nb ? v.velocity : v.position;
       const double x = m.home_posture(i);
       if (!std::isfinite(x) || !iv.contains(x)) {
-        return invalid_argument(fmt::format("home_posture[{}] ({}): must be finite and within [{}, {}], got {}", i,
-                                            v.name, iv.lower, iv.upper, x));
+        std::string field = fmt::format("home_posture[{}]", i);  // the variable's name follows the path
+        return Error{Code::kInvalidArgument,
+                     fmt::format("{} ({}): must be finite and within [{}, {}], got {}", field, v.name, iv.lower,
+                                 iv.upper, x),
+                     std::move(field)};
       }
     }
   }

@@ -144,28 +144,27 @@ Result<Path> generate(std::string_view name, const GeneratorParams& params, std:
     if (g.name == name) gen = &g;
   }
   if (gen == nullptr) {
-    return invalid_argument(
-        fmt::format("path.generator: unknown name '{}', expected one of vertical_helix, sine, horizontal_helix",
-                    name));
+    return invalid_field(
+        "name", fmt::format("unknown generator '{}', expected one of vertical_helix, sine, horizontal_helix", name));
   }
   if (!std::isfinite(params.dt) || params.dt <= 0.0) {
-    return invalid_argument(fmt::format("path.dt: must be finite and > 0, got {}", params.dt));
+    return invalid_field("dt", fmt::format("must be finite and > 0 (s), got {}", params.dt));
   }
   if (!std::isfinite(params.duration) || params.duration < params.dt) {
-    return invalid_argument(
-        fmt::format("path.duration: must be finite and >= dt = {}, got {}", params.dt, params.duration));
+    return invalid_field("duration",
+                         fmt::format("must be finite and >= dt = {} (s), got {}", params.dt, params.duration));
   }
   // NaN selects the default; an infinity is an error.
   const double a = std::isnan(params.a) ? gen->default_a : params.a;
   const double b = std::isnan(params.b) ? gen->default_b : params.b;
-  if (!std::isfinite(a)) return invalid_argument(fmt::format("path.a: must be finite, got {}", a));
-  if (!std::isfinite(b)) return invalid_argument(fmt::format("path.b: must be finite, got {}", b));
+  if (!std::isfinite(a)) return invalid_field("a", fmt::format("must be finite, got {}", a));
+  if (!std::isfinite(b)) return invalid_field("b", fmt::format("must be finite, got {}", b));
 
   // round(duration/dt) samples; compare as a double first so that a huge ratio cannot overflow.
   const double ratio = std::round(params.duration / params.dt);
   if (!(ratio <= static_cast<double>(max_samples))) {
-    return invalid_argument(fmt::format("path.duration: duration / dt = {} samples, more than the limit of {}",
-                                        ratio, max_samples));
+    return invalid_field("duration", fmt::format("duration / dt = {} samples, more than the limit of {}", ratio,
+                                                 max_samples));
   }
   const auto n = static_cast<std::size_t>(ratio);
   Path out;
@@ -262,28 +261,26 @@ void write_csv(std::ostream& out, const Path& path) {
   }
 }
 
-Status validate(const Path& path, std::string_view field) {
-  if (path.empty()) return invalid_argument(fmt::format("{}: must contain at least one pose, got 0", field));
+Status validate(const Path& path) {
+  if (path.empty()) return invalid_argument("must contain at least one pose, got 0");
   for (std::size_t i = 0; i < path.size(); ++i) {
     const TimedPose& p = path[i];
-    if (!std::isfinite(p.t)) return invalid_argument(fmt::format("{}[{}].t: must be finite, got {}", field, i, p.t));
+    const auto at = [i](std::string_view child) { return fmt::format("[{}].{}", i, child); };
+    if (!std::isfinite(p.t)) return invalid_field(at("t"), fmt::format("must be finite, got {}", p.t));
     if (i > 0 && !(p.t > path[i - 1].t)) {
-      return invalid_argument(fmt::format("{}[{}].t: times must strictly increase, got {} after {}", field, i, p.t,
-                                          path[i - 1].t));
+      return invalid_field(at("t"), fmt::format("times must strictly increase, got {} after {}", p.t, path[i - 1].t));
     }
-    if (!p.pose.translation().allFinite()) {
-      return invalid_argument(fmt::format("{}[{}].pose.translation: must be finite", field, i));
-    }
+    if (!p.pose.translation().allFinite()) return invalid_field(at("pose.translation"), "must be finite");
     const Mat3& R = p.pose.rotation();
-    if (!R.allFinite()) return invalid_argument(fmt::format("{}[{}].pose.rotation: must be finite", field, i));
+    if (!R.allFinite()) return invalid_field(at("pose.rotation"), "must be finite");
     const double off = (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff();
     if (!(off <= kOrthonormalTolerance)) {
-      return invalid_argument(fmt::format("{}[{}].pose.rotation: not orthonormal, max |R^T R - I| = {} > {}", field,
-                                          i, off, kOrthonormalTolerance));
+      return invalid_field(at("pose.rotation"),
+                           fmt::format("not orthonormal, max |R^T R - I| = {} > {}", off, kOrthonormalTolerance));
     }
     if (!(R.determinant() > 0.0)) {
-      return invalid_argument(
-          fmt::format("{}[{}].pose.rotation: a reflection (det = {}), expected a rotation", field, i, R.determinant()));
+      return invalid_field(at("pose.rotation"),
+                           fmt::format("a reflection (det = {}), expected a rotation", R.determinant()));
     }
   }
   return Status::Ok();

@@ -2,15 +2,21 @@
 // Private: the per-step problem shared by the solver backends (newton_solver.cpp, nlopt_solver.cpp).
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <Eigen/Core>
 
 #include "slithers/core/kinematics/kinematics.hpp"
-#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/optim/options.hpp"
+#include "slithers/core/optim/step.hpp"
 
 namespace slithers::optim::detail {
 
 using kinematics::Mat6N;
 using kinematics::VecN;
+/// A value within this (relative) of a bound is at it; beyond it, outside.
+inline constexpr double kBoundTolerance = 1e-9;
+inline double bound_slack(double bound) { return kBoundTolerance * (1.0 + std::abs(bound)); }
+
 using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
 
 /// One step's problem:  min_u  f(u) + || c(u) ||   s.t.  lower <= u <= upper,

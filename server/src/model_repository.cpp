@@ -222,20 +222,15 @@ Status ModelRepository::load() {
       skip(m.error().message);
       continue;
     }
-    if (m->name != stem) {
-      skip(fmt::format("model name '{}' does not match the file name (expected '{}.json')", m->name, m->name));
+    if ((*m)->name != stem) {
+      skip(fmt::format("model name '{}' does not match the file name (expected '{}.json')", (*m)->name, (*m)->name));
       continue;
     }
     if (auto it = models_.find(stem); it != models_.end() && it->second.builtin) {
       skip(fmt::format("'{}' is a built-in model and cannot be replaced", stem));
       continue;
     }
-    auto shared = model::make_shared_model(std::move(m).value());
-    if (!shared) {
-      skip(shared.error().message);
-      continue;
-    }
-    models_[stem] = Entry{std::move(shared).value(), false};
+    models_[stem] = Entry{std::move(m).value(), false};
     stored_bytes_[stem] = text->size();
     total_bytes_ += text->size();
     spdlog::info("model repository: loaded '{}' from '{}'", stem, p);

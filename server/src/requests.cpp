@@ -29,11 +29,7 @@ Result<std::shared_ptr<const model::RobotModel>> resolve_robot(const ModelReposi
     }
     case Request::kModel: {
       *label = fmt::format("{} (inline)", req.model().name());
-      auto m = convert::model_from_proto(req.model(), field("model"));
-      if (!m) return std::move(m).error();
-      auto shared_model = model::make_shared_model(std::move(m).value());
-      if (!shared_model) return convert::prefix_error(std::move(shared_model).error(), field("model"));
-      return shared_model;
+      return convert::model_from_proto(req.model(), field("model"));
     }
     case Request::ROBOT_NOT_SET: break;
   }
@@ -41,7 +37,8 @@ Result<std::shared_ptr<const model::RobotModel>> resolve_robot(const ModelReposi
                                       field("robot")));
 }
 
-Result<model::RobotModel> model_of(const v1::PutRobotRequest& req, std::string* label) {
+/// The model a PutRobot request carries, validated once.
+Result<std::shared_ptr<const model::RobotModel>> model_of(const v1::PutRobotRequest& req, std::string* label) {
   switch (req.source_case()) {
     case v1::PutRobotRequest::kModel:
       *label = req.model().name();
@@ -60,7 +57,7 @@ Result<model::RobotModel> model_of(const v1::PutRobotRequest& req, std::string* 
         Error e = std::move(m).error();
         // The import reads text, never a file: NOT_FOUND would be misleading here.
         if (e.code == Code::kNotFound) e.code = Code::kInvalidArgument;
-        return convert::prefix_error(std::move(e), "urdf", "urdf");
+        return e;  // load_urdf's messages start with "urdf"
       }
       if (!u.description().empty()) m->description = u.description();
       if (auto s = convert::validate_model_name(m->name, "urdf.name"); !s) {
@@ -68,7 +65,9 @@ Result<model::RobotModel> model_of(const v1::PutRobotRequest& req, std::string* 
                      s.error().message + " (the URDF robot's name is not a valid model name: set urdf.name)"};
       }
       *label = m->name + " (urdf)";
-      return m;
+      // load_urdf validated it (model::validate); the description and the name checked above
+      // do not change that.
+      return std::shared_ptr<const model::RobotModel>(std::make_shared<model::RobotModel>(std::move(m).value()));
     }
     case v1::PutRobotRequest::SOURCE_NOT_SET: break;
   }
@@ -170,11 +169,7 @@ Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t inde
 
 Result<std::shared_ptr<const model::RobotModel>> model_from_put_request(const v1::PutRobotRequest& req,
                                                                          std::string* label) {
-  auto m = model_of(req, label);
-  if (!m) return std::move(m).error();
-  auto shared_model = model::make_shared_model(std::move(m).value());
-  if (!shared_model) return convert::prefix_error(std::move(shared_model).error(), "model");
-  return shared_model;
+  return model_of(req, label);
 }
 
 }  // namespace slithers::server

@@ -141,7 +141,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     robot_ = setup->robot;
     request_id_ = setup->request_id;
     auto planner = optim::StepPlanner::create(setup->model, setup->options, setup->start);
-    if (!planner) return convert::prefix_error(std::move(planner).error(), "start");
+    if (!planner) return within(std::move(planner).error(), "start");
     planner_.emplace(std::move(planner).value());
     return Status::Ok();
   }
@@ -153,7 +153,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     if (!next) return std::move(next).error();
     if (next->measured) {
       if (auto s = planner_->set_measured_state(*next->measured); !s) {
-        return convert::prefix_error(s.error(), next->field + ".measured", "measured");
+        return within(s.error(), next->field);
       }
     }
     const optim::StepResult r = planner_->step(next->goal, next->t, next->dt);

@@ -132,7 +132,7 @@ TEST_F(CliTest, RobotShowPrintsTheModel) {
   ASSERT_TRUE(msg.ok()) << msg.error().message;
   auto m = convert::model_from_proto(*msg);
   ASSERT_TRUE(m.ok()) << m.error().message;
-  EXPECT_TRUE(same_model(*m, model::husky_ur5e()));
+  EXPECT_TRUE(same_model(**m, model::husky_ur5e()));
 }
 
 TEST_F(CliTest, UnknownRobotExitsFour) {
@@ -334,9 +334,10 @@ TEST_F(CliTest, RobotImportLocallyAndThroughTheServer) {
   ASSERT_TRUE(msg.ok()) << msg.error().message;
   auto m = convert::model_from_proto(*msg);
   ASSERT_TRUE(m.ok()) << m.error().message;
-  EXPECT_EQ(m->name, "cli_husky");
-  EXPECT_EQ(m->num_joints(), 6);
-  EXPECT_EQ(m->variables[1].velocity.upper, 0.5);
+  model::RobotModel imported = **m;
+  EXPECT_EQ(imported.name, "cli_husky");
+  EXPECT_EQ(imported.num_joints(), 6);
+  EXPECT_EQ(imported.variables[1].velocity.upper, 0.5);
   // Uploaded: the server imports the same model.
   const auto up = cli({"robot", "import", urdf, "--name", "cli_husky", "--base-link", "base_link", "--base-kind",
                        "differential_drive", "--base-limits", "-1:1,-0.5:0.5"});
@@ -345,8 +346,8 @@ TEST_F(CliTest, RobotImportLocallyAndThroughTheServer) {
   ASSERT_EQ(json.exit_code, kOk);
   auto remote = convert::model_from_proto(*convert::model_from_json(json.out));
   ASSERT_TRUE(remote.ok());
-  m->description = remote->description;
-  EXPECT_TRUE(same_model(*remote, *m));
+  imported.description = (*remote)->description;
+  EXPECT_TRUE(same_model(**remote, imported));
   EXPECT_EQ(cli({"robot", "delete", "cli_husky"}).exit_code, kOk);
   // Rejections name the problem.
   const auto bad_link = run_cli({"robot", "import", urdf, "--base-link", "no_such_link", "--output", out});

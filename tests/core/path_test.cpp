@@ -136,14 +136,14 @@ TEST(PathGenerators, RejectsBadParameters) {
   };
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THAT(err("spiral", {}), HasSubstr("unknown name 'spiral'"));
-  EXPECT_THAT(err("sine", {20.0, 0.0}), HasSubstr("path.dt"));
-  EXPECT_THAT(err("sine", {20.0, -0.1}), HasSubstr("path.dt"));
-  EXPECT_THAT(err("sine", {20.0, nan}), HasSubstr("path.dt"));
-  EXPECT_THAT(err("sine", {0.05, 0.1}), HasSubstr("path.duration"));
-  EXPECT_THAT(err("sine", {inf, 0.1}), HasSubstr("path.duration"));
-  EXPECT_THAT(err("sine", {20.0, 0.1, inf, 0.25}), HasSubstr("path.a"));
-  EXPECT_THAT(err("sine", {20.0, 0.1, 0.25, -inf}), HasSubstr("path.b"));
+  EXPECT_THAT(err("spiral", {}), HasSubstr("name: unknown generator 'spiral'"));
+  EXPECT_THAT(err("sine", {20.0, 0.0}), HasSubstr("dt: must"));
+  EXPECT_THAT(err("sine", {20.0, -0.1}), HasSubstr("dt: must"));
+  EXPECT_THAT(err("sine", {20.0, nan}), HasSubstr("dt: must"));
+  EXPECT_THAT(err("sine", {0.05, 0.1}), HasSubstr("duration: must"));
+  EXPECT_THAT(err("sine", {inf, 0.1}), HasSubstr("duration: must"));
+  EXPECT_THAT(err("sine", {20.0, 0.1, inf, 0.25}), HasSubstr("a: must"));
+  EXPECT_THAT(err("sine", {20.0, 0.1, 0.25, -inf}), HasSubstr("b: must"));
   EXPECT_THAT(err("sine", {20.0, 0.1}, 10), HasSubstr("limit of 10"));
   EXPECT_THAT(err("sine", {1e300, 1e-300}), HasSubstr("limit"));
 }
@@ -278,12 +278,17 @@ TEST(PathCsv, FileReaderNamesTheFile) {
 
 TEST(PathValidate, NamesTheBrokenField) {
   const auto msg = [](const Path& p) {
-    const Status s = validate(p, "path.poses");
+    // validate() names the field relative to the path; the caller places it (within()).
+    const Status s = validate(p);
     EXPECT_FALSE(s.ok());
-    return s.ok() ? std::string("<ok>") : s.error().message;
+    return s.ok() ? std::string("<ok>") : within(s.error(), "path.poses").message;
   };
   const TimedPose good{0.0, SE3()};
   EXPECT_THAT(msg({}), HasSubstr("path.poses: must contain at least one pose"));
+  const Status s = validate({good, {0.0, SE3()}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().field, "[1].t");
+  EXPECT_EQ(within(s.error(), "path.poses").field, "path.poses[1].t");
   EXPECT_THAT(msg({good, {std::nan(""), SE3()}}), HasSubstr("path.poses[1].t: must be finite"));
   EXPECT_THAT(msg({good, {0.0, SE3()}}), HasSubstr("path.poses[1].t: times must strictly increase, got 0 after 0"));
   EXPECT_THAT(msg({good, {1.0, SE3(Mat3::Identity(), Vec3(0, std::nan(""), 0))}}),

@@ -189,36 +189,38 @@ TEST(Planner, OptionsErrorsNameTheField) {
   o.dt = -1;
   auto r = optim::resolve(o, *m);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("options.dt"), std::string::npos);
+  // Fields relative to the options (Error::field); a caller places them with within().
+  EXPECT_EQ(r.error().field, "dt");
+  EXPECT_EQ(within(r.error(), "options").message.rfind("options.dt: must be in (0, 60]", 0), 0u);
   o = {};
   o.lambda_v = Eigen::VectorXd::Ones(7);
   r = optim::resolve(o, *m);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("options.lambda_v: expected 8 values, got 7"), std::string::npos);
+  EXPECT_NE(r.error().message.find("lambda_v: expected 8 values, got 7"), std::string::npos);
   o = {};
   o.lambda_e(3) = std::nan("");
   r = optim::resolve(o, *m);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("options.lambda_e[3]"), std::string::npos);
+  EXPECT_NE(r.error().message.find("lambda_e[3]"), std::string::npos);
   o = {};
   o.posture = Eigen::VectorXd::Zero(8);
   o.posture(1) = 9.0;  // base_v bound is 5
   r = optim::resolve(o, *m);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("options.posture[1] (base_v)"), std::string::npos);
+  EXPECT_NE(r.error().message.find("posture[1] (base_v)"), std::string::npos);
   EXPECT_EQ(r.error().code, Code::kInvalidArgument);
   o = {};
   o.headroom = 1.5;
   r = optim::resolve(o, *m);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("options.headroom"), std::string::npos);
+  EXPECT_NE(r.error().message.find("headroom"), std::string::npos);
   o = {};
   EXPECT_EQ(optim::resolve(o, *m)->headroom_weight, 0.0);  // off for a differential drive
   EXPECT_GT(optim::resolve(o, *builtin("holonomic_ur5e"))->headroom_weight, 0.0);
 
   optim::State s = optim::zero_state(*m);
   s.u(4) = std::nan("");
-  auto p = optim::StepPlanner::create(m, {}, s);
+  auto p = optim::StepPlanner::create(m, optim::PlannerOptions{}, s);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().message.find("start.u[4] (elbow): must be finite"), std::string::npos);
 }
@@ -230,7 +232,7 @@ TEST(Planner, StartOutsideItsBoundsIsPlannedBackInsideAndFlagged) {
   optim::State s = optim::zero_state(*m);
   s.u(4) = 2.0 * std::numbers::pi + 0.5;
   s.u(1) = 5.1;  // base_v bound 5
-  auto p = optim::StepPlanner::create(m, {}, s);
+  auto p = optim::StepPlanner::create(m, optim::PlannerOptions{}, s);
   ASSERT_TRUE(p.ok()) << p.error().message;
   const auto path = *path::generate("sine", {});
   const auto r0 = p->step(path[0].pose, path[0].t);
@@ -251,7 +253,7 @@ TEST(Planner, StartOutsideItsBoundsIsPlannedBackInsideAndFlagged) {
   optim::State q = optim::zero_state(*lim);
   q.u(3) = 2.0 * std::numbers::pi + 1.0;  // shoulder_lift, velocity bound pi rad/s
   q.u(1) = 1.02;                          // base_v, bound 1 m/s, 3 m/s^2
-  auto pl = optim::StepPlanner::create(lim, {}, q);
+  auto pl = optim::StepPlanner::create(lim, optim::PlannerOptions{}, q);
   ASSERT_TRUE(pl.ok()) << pl.error().message;
   const auto a = pl->step(path[0].pose, path[0].t, 0.1);
   EXPECT_NEAR(a.u(3), q.u(3) - 5.0 * 0.1 * 0.1, 1e-9);
@@ -326,7 +328,7 @@ TEST(Planner, DefaultPostureIsTheModelsHomeElseTheStartJoints) {
 
 TEST(Planner, MeasuredStateIsTheNextStart) {
   const auto m = builtin("husky_ur5e");
-  auto planner = std::move(optim::StepPlanner::create(m, {}, optim::zero_state(*m))).value();
+  auto planner = std::move(optim::StepPlanner::create(m, optim::PlannerOptions{}, optim::zero_state(*m))).value();
   path::GeneratorParams gp;
   auto path = *path::generate("horizontal_helix", gp);
   for (int k = 0; k < 30; ++k) planner.step(path[static_cast<std::size_t>(k)].pose, path[static_cast<std::size_t>(k)].t);

@@ -2,6 +2,7 @@
 // every kind of bad file.
 
 #include "slithers/core/io/trajectory_csv.hpp"
+#include "slithers/core/optim/planner.hpp"
 
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/metrics/metrics.hpp"

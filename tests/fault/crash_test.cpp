@@ -140,7 +140,7 @@ TEST(ServerCrash, KillDuringPutRobotStormsLosesNoAcknowledgedModel) {
       ASSERT_TRUE(pm.ok()) << f << ": " << pm.error().message;
       auto m = convert::model_from_proto(*pm);
       ASSERT_TRUE(m.ok()) << f << ": " << m.error().message;
-      EXPECT_EQ(m->name + ".json", f);
+      EXPECT_EQ((*m)->name + ".json", f);
     }
     EXPECT_EQ(again.log().find("skipping"), std::string::npos) << again.log();
 

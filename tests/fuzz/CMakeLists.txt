@@ -3,7 +3,7 @@
 #   path_csv        path::read_csv on the raw bytes
 #   trajectory_csv  io::read_trajectory (first byte: which built-in model)
 #   urdf            model::load_urdf (first bytes: import options)
-#   model_json      convert::model_from_json -> model_from_proto -> make_shared_model (needs the service)
+#   model_json      convert::model_from_json -> model_from_proto, validated and shared (needs the service)
 #   requests        Plan/Track/PutRobot request bytes -> server::prepare_* (needs the service)
 #
 # Any compiler: slithers_fuzz_replay_<target> = the target + a plain main (replay_main.cpp) that

@@ -25,11 +25,9 @@ std::shared_ptr<const model::RobotModel> load(std::string_view json, std::string
   };
   auto proto = convert::model_from_json(json, source);
   if (!proto) return rejected(proto.error());
-  auto m = convert::model_from_proto(*proto, "model");
+  auto m = convert::model_from_proto(*proto, "model");  // validated and shared
   if (!m) return rejected(m.error());
-  auto shared = model::make_shared_model(std::move(m).value());
-  if (!shared) return rejected(shared.error());
-  return std::move(shared).value();
+  return std::move(m).value();
 }
 
 }  // namespace

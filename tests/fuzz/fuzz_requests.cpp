@@ -9,8 +9,8 @@
 ///   1  TrackRequest     -> prepare_track on its start; an accepted one gets a planner and a step.
 ///   2  PutRobotRequest  -> model_from_put_request; an accepted model must survive what PutRobot
 ///                          and a restart do with it: to_proto, Protobuf serialization (the reply)
-///                          and model_to_json -> model_from_json -> model_from_proto ->
-///                          make_shared_model (the repository file), giving the same model.
+///                          and model_to_json -> model_from_json -> model_from_proto (validated
+///                          and shared: the repository file), giving the same model.
 ///   3  a Track session  -> up to 4 TrackRequests, each [u16 little-endian length][bytes]: a
 ///                          start, then goals handled as the server's Track handler does
 ///                          (prepare_track_goal, the measured state), one step each.
@@ -157,9 +157,7 @@ void put_robot(const std::uint8_t* data, std::size_t size) {
   const std::string json = convert::model_to_json(stored);
   auto parsed = convert::model_from_json(json, "stored.json");
   SLITHERS_FUZZ_CHECK(parsed.ok(), "the stored model's JSON does not parse: " + parsed.error().message);
-  auto back = convert::model_from_proto(*parsed, "model");
-  SLITHERS_FUZZ_CHECK(back.ok(), "the stored model is rejected at reload: " + back.error().message);
-  auto shared = model::make_shared_model(std::move(back).value());
+  auto shared = convert::model_from_proto(*parsed, "model");  // validated and shared, as at reload
   SLITHERS_FUZZ_CHECK(shared.ok(), "the stored model is rejected at reload: " + shared.error().message);
   const std::string diff = fuzz::model_difference(**m, **shared);
   SLITHERS_FUZZ_CHECK(diff.empty(), "storing and reloading changed the model's " + diff + ":\n" + json);

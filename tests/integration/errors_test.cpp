@@ -119,7 +119,7 @@ TEST_F(ServiceErrors, PathOverTheLimitIsResourceExhausted) {
 TEST_F(ServiceErrors, BadOptionsNameTheField) {
   auto req = generated_request("husky_ur5e", "sine", 1.0);
   req.mutable_options()->set_dt(0.0);
-  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.dt: must be finite and > 0"));
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.dt: must be in (0, 60] s, got 0"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
   for (int i = 0; i < 7; ++i) req.mutable_options()->add_lambda_v(1.0);
@@ -131,11 +131,11 @@ TEST_F(ServiceErrors, BadOptionsNameTheField) {
 
   req = generated_request("husky_ur5e", "sine", 1.0);
   for (int i = 0; i < 8; ++i) req.mutable_options()->add_posture(i == 2 ? std::nan("") : 0.0);
-  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.posture[2]: must be finite"));
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.posture[2] (shoulder_pan): must be finite"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
   req.mutable_options()->set_max_iterations(0);
-  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.max_iterations: must be >= 1"));
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.max_iterations: must be in [1, 100000]"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
   req.mutable_options()->set_tolerance(-1.0);

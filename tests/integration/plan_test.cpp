@@ -134,7 +134,7 @@ TEST_F(ServicePlan, InlineModelAndStartStateAreUsed) {
   // The server sees the model's home pose through the quaternion.
   auto sent_model = convert::model_from_proto(convert::to_proto(custom));
   ASSERT_TRUE(sent_model.ok()) << sent_model.error().message;
-  auto shared = model::make_shared_model(*sent_model);
+  auto shared = model::make_shared_model(**sent_model);
   ASSERT_TRUE(shared.ok());
   optim::State start = optim::zero_state(custom);
   start.u(3) = 0.3;

@@ -78,11 +78,11 @@ TEST(ServiceRepository, PutRobotThenRestartStillHostsTheModel) {
   EXPECT_FALSE(resp.builtin());
   auto back = convert::model_from_proto(resp.model());
   ASSERT_TRUE(back.ok()) << back.error().message;
-  EXPECT_EQ(back->description, model.description);
-  EXPECT_EQ(back->variables[1].velocity.upper, 0.5);
-  EXPECT_EQ(back->variables[4].max_acceleration, 3.0);
-  ASSERT_EQ(back->joints.size(), model.joints.size());
-  for (std::size_t i = 0; i < model.joints.size(); ++i) EXPECT_EQ(back->joints[i].screw, model.joints[i].screw);
+  EXPECT_EQ((*back)->description, model.description);
+  EXPECT_EQ((*back)->variables[1].velocity.upper, 0.5);
+  EXPECT_EQ((*back)->variables[4].max_acceleration, 3.0);
+  ASSERT_EQ((*back)->joints.size(), model.joints.size());
+  for (std::size_t i = 0; i < model.joints.size(); ++i) EXPECT_EQ((*back)->joints[i].screw, model.joints[i].screw);
 
   // The hosted model plans like the same model sent inline.
   v1::PlanRequest by_name = generated_request("slow_holonomic", "sine", 1.0);

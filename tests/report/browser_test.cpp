@@ -195,7 +195,8 @@ class ReportBrowser : public ::testing::Test {
     ASSERT_TRUE(steps.ok()) << steps.error().message;
     steps_ = steps->size();
     const auto metrics = metrics::compute(model, *steps, start);
-    auto settings = report::settings_from_options(*options);
+    report::ReportSettings settings;
+    settings.options = *options;
     settings.path = "vertical_helix";
     settings.source = "core planner (report_browser_test)";
     auto html = report::render_html(model, *steps, metrics, settings);

@@ -187,7 +187,8 @@ TEST(ReportHtml, SettingsAreShown) {
   o.dt = 0.1;
   auto resolved = optim::resolve(o, c.model);
   ASSERT_TRUE(resolved.ok());
-  report::ReportSettings s = report::settings_from_options(*resolved);
+  report::ReportSettings s;
+  s.options = *resolved;
   s.path = "vertical_helix";
   s.extra = {{"server", "localhost:50051"}};
   const std::string html = render(c, s);
@@ -199,7 +200,8 @@ TEST(ReportHtml, SettingsAreShown) {
   EXPECT_NE(html.find("SLITHERS plan: husky_ur5e / vertical_helix"), std::string::npos);
   // Without options (a report from a CSV) the fields say so instead of inventing values.
   const std::string bare = render(c);
-  EXPECT_GE(count(bare, "not recorded"), 5u);
+  EXPECT_EQ(count(bare, "<th>planner options</th><td><span class=\"na\">not recorded</span></td>"), 1u);
+  EXPECT_EQ(bare.find("[25, 25, 25, 25, 25, 25]"), std::string::npos);
 }
 
 TEST(ReportHtml, NamesAreEscaped) {

@@ -194,7 +194,7 @@ TEST_F(AuthTest, ClientLibrarySendsTheToken) {
   o.token = kWriteToken;
   auto c = client::Client::connect(o);
   ASSERT_TRUE(c) << c.error().message;
-  auto put = c->put_robot(*convert::model_from_proto(model_named("mine")));
+  auto put = c->put_robot(**convert::model_from_proto(model_named("mine")));
   ASSERT_TRUE(put) << put.error().message;
   EXPECT_TRUE(put->created);
   o.token = kReadToken;

@@ -37,10 +37,10 @@ std::string num(double v, int significant = 4) {
   return s;
 }
 
-std::string list(const std::vector<double>& values) {
-  if (values.empty()) return kNotRecorded;
+std::string list(const Eigen::VectorXd& values) {
+  if (values.size() == 0) return kNotRecorded;
   std::string s = "[";
-  for (std::size_t i = 0; i < values.size(); ++i) {
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
     if (i > 0) s += ", ";
     s += num(values[i]);
   }
@@ -398,23 +398,31 @@ void section_settings(std::ostream& out, const Page& p) {
                   std::to_string(p.model.num_variables()) + " variables");
   row("path", text_or_na(s.path));
   if (!s.source.empty()) row("trajectory source", escape(s.source));
-  row("dt", num_or_na(s.dt, "s"));
-  row("\u03bb<sub>e</sub> (pose error [rx, ry, rz, x, y, z])", list(s.lambda_e));
-  row("\u03bb<sub>v</sub> (motion, per variable)", list(s.lambda_v));
-  row("\u03bb<sub>p</sub> (posture, per variable)", list(s.lambda_p));
-  row("posture", list(s.posture));
-  row("\u03bb<sub>j</sub> (jerk)", num_or_na(s.lambda_j));
-  row("error model", text_or_na(s.error_model));
-  row("algorithm", text_or_na(s.algorithm));
-  row("tolerance", num_or_na(s.tolerance));
-  row("max iterations per step", s.max_iterations > 0 ? std::to_string(s.max_iterations) : kNotRecorded);
+  if (s.options) {
+    const optim::PlannerOptions& o = *s.options;
+    row("dt", num_or_na(o.dt, "s"));
+    row("\u03bb<sub>e</sub> (pose error [rx, ry, rz, x, y, z])", list(o.lambda_e));
+    row("\u03bb<sub>v</sub> (motion, per variable)", list(o.lambda_v));
+    row("\u03bb<sub>p</sub> (posture, per variable)", list(o.lambda_p));
+    row("posture", list(o.posture));
+    row("\u03bb<sub>j</sub> (jerk)", num_or_na(o.lambda_j));
+    row("error model", escape(std::string(optim::to_string(o.error_model))));
+    row("algorithm", escape(std::string(optim::to_string(o.algorithm))));
+    row("tolerance", num_or_na(o.tolerance));
+    row("max iterations per step", std::to_string(o.max_iterations));
+  } else {
+    row("dt", num_or_na(s.dt, "s"));
+    row("planner options", kNotRecorded);
+  }
   for (const auto& [name, value] : s.extra) row(escape(name), escape(value));
   out << "</tbody></table>";
 
   // The model's variables with their bounds and (when recorded per variable) their weights.
   const auto nv = static_cast<std::size_t>(p.model.num_variables());
-  const auto per_var = [&](const std::vector<double>& v, std::size_t j) {
-    return v.size() == nv ? num(v[j]) : std::string("\u2013");
+  const auto per_var = [&](const Eigen::VectorXd optim::PlannerOptions::*field, std::size_t j) {
+    if (!s.options) return std::string("\u2013");
+    const Eigen::VectorXd& v = (*s.options).*field;
+    return static_cast<std::size_t>(v.size()) == nv ? num(v[static_cast<Eigen::Index>(j)]) : std::string("\u2013");
   };
   out << "<h3>Variables</h3><table class=\"metrics\"><thead><tr><th>#</th><th>variable</th><th>kind</th>"
          "<th>position bounds</th><th>velocity bounds</th><th>max |acc|</th><th>\u03bb<sub>v</sub></th>"
@@ -431,8 +439,9 @@ void section_settings(std::ostream& out, const Page& p) {
     out << "<tr><td class=\"num\">" << j << "</td><td>" << escape(v.name) << "</td><td>" << kind
         << "</td><td class=\"num\">" << interval(v.position) << "</td><td class=\"num\">" << interval(v.velocity)
         << "</td><td class=\"num\">" << (std::isinf(v.max_acceleration) ? "\u2013" : num(v.max_acceleration))
-        << "</td><td class=\"num\">" << per_var(s.lambda_v, j) << "</td><td class=\"num\">"
-        << per_var(s.lambda_p, j) << "</td><td class=\"num\">" << per_var(s.posture, j) << "</td></tr>";
+        << "</td><td class=\"num\">" << per_var(&optim::PlannerOptions::lambda_v, j) << "</td><td class=\"num\">"
+        << per_var(&optim::PlannerOptions::lambda_p, j) << "</td><td class=\"num\">"
+        << per_var(&optim::PlannerOptions::posture, j) << "</td></tr>";
   }
   out << "</tbody></table></section>\n";
 }
@@ -523,7 +532,8 @@ void write_page(std::ostream& out, Page& p) {
   if (!p.settings.path.empty()) out << " \u00b7 path <b>" << escape(p.settings.path) << "</b>";
   out << " \u00b7 " << p.c.n << " steps, t = " << num(p.c.t.front()) << "\u2013" << num(p.c.t.back()) << " s ("
       << num(duration) << " s)";
-  if (!std::isnan(p.settings.dt)) out << " \u00b7 dt = " << num(p.settings.dt) << " s";
+  const double dt = p.settings.options ? p.settings.options->dt : p.settings.dt;
+  if (!std::isnan(dt)) out << " \u00b7 dt = " << num(dt) << " s";
   out << "</p></header>\n";
   if (wanted("summary")) section_summary(out, p);
   if (wanted("path")) section_path(out, p);
@@ -541,21 +551,6 @@ void write_page(std::ostream& out, Page& p) {
 
 std::vector<std::string> section_names() {
   return {"summary", "path", "errors", "base", "joints", "solver", "metrics", "settings"};
-}
-
-ReportSettings settings_from_options(const optim::PlannerOptions& o) {
-  ReportSettings s;
-  s.dt = o.dt;
-  s.lambda_e.assign(o.lambda_e.data(), o.lambda_e.data() + o.lambda_e.size());
-  s.lambda_v.assign(o.lambda_v.data(), o.lambda_v.data() + o.lambda_v.size());
-  s.lambda_p.assign(o.lambda_p.data(), o.lambda_p.data() + o.lambda_p.size());
-  s.posture.assign(o.posture.data(), o.posture.data() + o.posture.size());
-  s.lambda_j = o.lambda_j;
-  s.error_model = std::string(optim::to_string(o.error_model));
-  s.algorithm = std::string(optim::to_string(o.algorithm));
-  s.tolerance = o.tolerance;
-  s.max_iterations = o.max_iterations;
-  return s;
 }
 
 Result<std::string> render_html(const model::RobotModel& model, const std::vector<optim::StepResult>& steps,

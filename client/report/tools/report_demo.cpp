@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   optim::PlannerOptions options;
   options.dt = dt;
   auto resolved = optim::resolve(options, *model);
-  if (!resolved) return fail(resolved.error());
+  if (!resolved) return fail(within(resolved.error(), "options"));
   const optim::State start = optim::zero_state(*model);
 
   std::vector<optim::StepResult> steps;
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
     auto planned = optim::plan_all(*shared, *path, *resolved, start);
     if (!planned) return fail(planned.error());
     steps = std::move(planned).value();
-    settings = report::settings_from_options(*resolved);
+    settings.options = *resolved;
     settings.path = path_name;
     settings.source = "planner (slithers-report-demo)";
   } else {

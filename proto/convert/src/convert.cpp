@@ -26,11 +26,6 @@ Error invalid(std::string_view field, std::string_view what) {
   return invalid_argument(fmt::format("{}: {}", field, what));
 }
 
-Status check_finite(double x, std::string_view field) {
-  if (!std::isfinite(x)) return invalid(field, fmt::format("must be finite, got {}", x));
-  return Status::Ok();
-}
-
 Result<lie::Vec3> vec3_from_proto(const v1::Vector3& v, std::string_view field) {
   const lie::Vec3 out(v.x(), v.y(), v.z());
   if (!out.allFinite()) return invalid(field, fmt::format("must be finite, got ({}, {}, {})", v.x(), v.y(), v.z()));
@@ -62,22 +57,6 @@ void vector_to_proto(const Eigen::Ref<const Eigen::VectorXd>& v, google::protobu
 }
 
 }  // namespace
-
-Error prefix_error(Error error, std::string_view field, std::string_view core_prefix) {
-  if (field.empty()) return error;
-  std::string& m = error.message;
-  if (!core_prefix.empty() && m.starts_with(core_prefix) &&
-      (m.size() == core_prefix.size() || m[core_prefix.size()] == '.' || m[core_prefix.size()] == ':' ||
-       m[core_prefix.size()] == '[')) {
-    m = std::string(field) + m.substr(core_prefix.size());
-    return error;
-  }
-  const auto colon = m.find(':');
-  const bool leading_field = colon != std::string::npos && colon > 0 &&
-                             m.substr(0, colon).find(' ') == std::string::npos;
-  m = leading_field ? fmt::format("{}.{}", field, m) : fmt::format("{}: {}", field, m);
-  return error;
-}
 
 // ----- names -----
 
@@ -287,7 +266,7 @@ v1::RobotModel to_proto(const model::RobotModel& m) {
   return out;
 }
 
-Result<model::RobotModel> model_from_proto(const v1::RobotModel& pm, std::string_view field) {
+Result<std::shared_ptr<const model::RobotModel>> model_from_proto(const v1::RobotModel& pm, std::string_view field) {
   if (auto s = validate_model_name(pm.name(), join(field, "name")); !s) return s.error();
   model::RobotModel m;
   m.name = pm.name();
@@ -342,8 +321,9 @@ Result<model::RobotModel> model_from_proto(const v1::RobotModel& pm, std::string
     if (!posture) return std::move(posture).error();
     m.home_posture = *posture;
   }
-  if (auto s = model::validate(m); !s) return prefix_error(s.error(), field);
-  return m;
+  auto shared = model::make_shared_model(std::move(m));  // validates it: the one check
+  if (!shared) return within(std::move(shared).error(), field);
+  return shared;
 }
 
 Result<model::UrdfImportOptions> urdf_options_from_proto(const v1::UrdfImport& urdf, std::string_view field) {
@@ -439,25 +419,18 @@ v1::PlannerOptions to_proto(const optim::PlannerOptions& o) {
   return out;
 }
 
-Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& po, const model::RobotModel& model,
-                                                 std::string_view field, double default_dt,
-                                                 const optim::State* start) {
+Result<optim::ResolvedOptions> options_from_proto(const v1::PlannerOptions& po, const model::RobotModel& model,
+                                                  std::string_view field, double default_dt,
+                                                  const optim::State* start) {
+  // Shape only (how many values, which enum): optim::resolve() checks the values, once.
   optim::PlannerOptions o;
-  o.dt = default_dt;
-  if (po.has_dt()) {
-    if (!std::isfinite(po.dt()) || !(po.dt() > 0.0)) {
-      return invalid(join(field, "dt"), fmt::format("must be finite and > 0 (s), got {}", po.dt()));
-    }
-    o.dt = po.dt();
-  }
+  o.dt = po.has_dt() ? po.dt() : default_dt;
   if (po.lambda_e_size() != 0) {
     if (po.lambda_e_size() != 6) {
       return invalid(join(field, "lambda_e"), fmt::format("expected 6 values [rx, ry, rz, x, y, z] or none, got {}",
                                                           po.lambda_e_size()));
     }
-    auto v = vector_from_proto(po.lambda_e(), join(field, "lambda_e"));
-    if (!v) return std::move(v).error();
-    o.lambda_e = *v;
+    o.lambda_e = Eigen::Map<const lie::Vec6>(po.lambda_e().data());
   }
   const auto per_variable = [&](const google::protobuf::RepeatedField<double>& values, std::string_view name,
                                 Eigen::VectorXd& target) -> Status {
@@ -466,18 +439,13 @@ Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& po, c
       return invalid(join(field, name), fmt::format("expected {} values (one per variable of '{}') or none, got {}",
                                                     model.num_variables(), model.name, values.size()));
     }
-    auto v = vector_from_proto(values, join(field, name));
-    if (!v) return std::move(v).error();
-    target = *v;
+    target = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
     return Status::Ok();
   };
   if (auto s = per_variable(po.lambda_v(), "lambda_v", o.lambda_v); !s) return s.error();
   if (auto s = per_variable(po.lambda_p(), "lambda_p", o.lambda_p); !s) return s.error();
   if (auto s = per_variable(po.posture(), "posture", o.posture); !s) return s.error();
-  if (po.has_lambda_j()) {
-    if (auto s = check_finite(po.lambda_j(), join(field, "lambda_j")); !s) return s.error();
-    o.lambda_j = po.lambda_j();
-  }
+  if (po.has_lambda_j()) o.lambda_j = po.lambda_j();
   switch (po.error_model()) {
     case v1::ERROR_MODEL_UNSPECIFIED: break;
     case v1::ERROR_MODEL_GEODESIC: o.error_model = optim::ErrorModel::kGeodesic; break;
@@ -495,20 +463,10 @@ Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& po, c
     default:
       return invalid(join(field, "algorithm"), fmt::format("unknown algorithm {}", static_cast<int>(po.algorithm())));
   }
-  if (po.has_tolerance()) {
-    if (!std::isfinite(po.tolerance()) || !(po.tolerance() > 0.0)) {
-      return invalid(join(field, "tolerance"), fmt::format("must be finite and > 0, got {}", po.tolerance()));
-    }
-    o.tolerance = po.tolerance();
-  }
-  if (po.has_max_iterations()) {
-    if (po.max_iterations() < 1) {
-      return invalid(join(field, "max_iterations"), fmt::format("must be >= 1, got {}", po.max_iterations()));
-    }
-    o.max_iterations = po.max_iterations();
-  }
+  if (po.has_tolerance()) o.tolerance = po.tolerance();
+  if (po.has_max_iterations()) o.max_iterations = po.max_iterations();
   auto resolved = optim::resolve(o, model, start);
-  if (!resolved) return prefix_error(std::move(resolved).error(), field, "options");
+  if (!resolved) return within(std::move(resolved).error(), field);
   return resolved;
 }
 
@@ -530,7 +488,7 @@ Result<optim::State> state_from_proto(const v1::State& ps, const model::RobotMod
   auto u = vector_from_proto(ps.u(), join(field, "u"));
   if (!u) return std::move(u).error();
   optim::State s{*base, *u};
-  if (auto st = optim::validate(s, model, field); !st) return st.error();
+  if (auto st = optim::validate(s, model); !st) return within(st.error(), field);
   return s;
 }
 
@@ -563,51 +521,32 @@ Result<path::Path> path_from_proto(const v1::PathSpec& ps, double options_dt, st
       for (int i = 0; i < poses.size(); ++i) {
         const std::string f = fmt::format("{}[{}]", pf, i);
         const auto& tp = poses[i];
-        if (!std::isfinite(tp.t())) return invalid(f + ".t", fmt::format("must be finite, got {}", tp.t()));
-        if (i > 0 && !(tp.t() > poses[i - 1].t())) {
-          return invalid(f + ".t", fmt::format("times must strictly increase, got {} after {}", tp.t(), poses[i - 1].t()));
-        }
         if (!tp.has_pose()) return invalid(f + ".pose", "required");
         auto pose = pose_from_proto(tp.pose(), f + ".pose");
         if (!pose) return std::move(pose).error();
         out.push_back({tp.t(), *pose});
       }
-      if (auto s = path::validate(out, pf); !s) return s.error();
+      if (auto s = path::validate(out); !s) return within(s.error(), pf);
       return out;
     }
     case v1::PathSpec::kGenerator: {
       const auto& g = ps.generator();
       const std::string gf = join(field, "generator");
-      const auto names = path::generator_names();
-      if (std::find(names.begin(), names.end(), g.name()) == names.end()) {
-        return invalid(gf + ".name", fmt::format("unknown generator '{}', expected one of {}", g.name(),
-                                                 fmt::join(names, ", ")));
-      }
+      // Shape here; path::generate() checks the values.
       path::GeneratorParams params;
       params.dt = g.has_dt() ? g.dt() : options_dt;
-      if (!std::isfinite(params.dt) || !(params.dt > 0.0)) {
-        return invalid(gf + ".dt", fmt::format("must be finite and > 0 (s), got {}", params.dt));
-      }
       if (g.has_duration()) params.duration = g.duration();
-      if (!std::isfinite(params.duration) || !(params.duration >= params.dt)) {
-        return invalid(gf + ".duration", fmt::format("must be finite and >= dt = {} (s), got {}", params.dt, params.duration));
-      }
-      if (g.has_a()) {
-        if (auto s = check_finite(g.a(), gf + ".a"); !s) return s.error();
-        params.a = g.a();
-      }
-      if (g.has_b()) {
-        if (auto s = check_finite(g.b(), gf + ".b"); !s) return s.error();
-        params.b = g.b();
-      }
+      if (g.has_a()) params.a = g.a();
+      if (g.has_b()) params.b = g.b();
+      // The server's limit is a resource limit, not a bad value (a non-finite count is left to generate()).
       const double samples = std::round(params.duration / params.dt);
-      if (samples > static_cast<double>(max_length)) {
+      if (std::isfinite(samples) && samples > static_cast<double>(max_length)) {
         return Error{Code::kResourceExhausted,
                      fmt::format("{}: duration / dt = {} samples, more than the server's limit of {}", gf, samples,
                                  max_length)};
       }
       auto path = path::generate(g.name(), params, max_length);
-      if (!path) return prefix_error(std::move(path).error(), gf, "path");
+      if (!path) return within(std::move(path).error(), gf);
       return path;
     }
     case v1::PathSpec::KIND_NOT_SET: break;

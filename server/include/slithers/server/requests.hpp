@@ -30,7 +30,7 @@ Status validate_request_id(const std::string& id, std::string_view field);
 /// A validated Plan request.
 struct PlanJob {
   std::shared_ptr<const model::RobotModel> model;
-  optim::PlannerOptions options;
+  optim::ResolvedOptions options;
   path::Path path;
   optim::State start;
   double steady_start = 2.0;
@@ -46,7 +46,7 @@ Result<PlanJob> prepare_plan(const ModelRepository& repo, std::size_t max_path_l
 /// A validated TrackStart.
 struct TrackSetup {
   std::shared_ptr<const model::RobotModel> model;
-  optim::PlannerOptions options;
+  optim::ResolvedOptions options;
   optim::State start;
   std::string robot;  ///< label for logs
   std::string request_id;

@@ -12,13 +12,15 @@
 #include <cstddef>
 #include <iosfwd>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
-#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/optim/options.hpp"
+#include "slithers/core/optim/step.hpp"
 #include "slithers/core/result.hpp"
 
 namespace slithers::report {
@@ -38,16 +40,11 @@ struct ReportSettings {
   std::string robot;        ///< robot model name; empty = model.name
   std::string path;         ///< path name or file, e.g. "vertical_helix" or "goals.csv"
   std::string source;       ///< where the trajectory came from, e.g. "trajectory.csv" or "planner"
-  double dt = std::numeric_limits<double>::quiet_NaN();  ///< s
-  std::vector<double> lambda_e;  ///< pose-error weights [rx, ry, rz, x, y, z]
-  std::vector<double> lambda_v;  ///< motion weights, one per variable
-  std::vector<double> lambda_p;  ///< posture weights, one per variable
-  std::vector<double> posture;   ///< posture (PlannerOptions::posture), one per variable
-  double lambda_j = std::numeric_limits<double>::quiet_NaN();
-  std::string error_model;  ///< "geodesic" or "paper"
-  std::string algorithm;    ///< "newton", "slsqp", ...
-  double tolerance = std::numeric_limits<double>::quiet_NaN();
-  int max_iterations = 0;   ///< 0 = not recorded
+  /// The planner options the plan was made with (resolved: every default filled); unset = not
+  /// recorded (a report made from a trajectory CSV alone).
+  std::optional<optim::PlannerOptions> options;
+  /// The step duration (s) when the options are not recorded but it is known (NaN: unknown).
+  double dt = std::numeric_limits<double>::quiet_NaN();
   /// Further rows for the settings table (name, value), e.g. {"server", "localhost:50051"}.
   std::vector<std::pair<std::string, std::string>> extra;
 
@@ -58,9 +55,6 @@ struct ReportSettings {
   /// Points per polyline before thinning (min/max per bucket keeps spikes); 0 = never thin.
   std::size_t max_points = 4000;
 };
-
-/// Fills the planner fields of ReportSettings from (resolved) planner options.
-ReportSettings settings_from_options(const optim::PlannerOptions& options);
 
 /// Writes the report. INVALID_ARGUMENT, naming the field, when the steps do not fit the model
 /// (e.g. "steps[3].u: expected 8 values, got 7"), when there are no steps, or for an unknown

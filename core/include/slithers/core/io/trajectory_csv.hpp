@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "slithers/core/model/robot_model.hpp"
-#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/optim/step.hpp"
 #include "slithers/core/result.hpp"
 
 namespace slithers::io {

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "slithers/core/model/robot_model.hpp"
-#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/optim/step.hpp"
 
 namespace slithers::metrics {
 

@@ -51,7 +51,8 @@ struct GeneratorParams {
 /// "vertical_helix", "sine", "horizontal_helix".
 std::vector<std::string> generator_names();
 /// INVALID_ARGUMENT for an unknown name or bad parameters (non-finite, dt <= 0, duration < dt,
-/// more than max_samples samples).
+/// more than max_samples samples); Error::field names the argument: "name", "dt", "duration",
+/// "a", "b".
 Result<Path> generate(std::string_view name, const GeneratorParams& params,
                       std::size_t max_samples = 10'000'000);
 
@@ -65,7 +66,8 @@ Result<Path> read_csv_file(const std::string& file_path);
 void write_csv(std::ostream& out, const Path& path);
 
 /// Checks a path built elsewhere (e.g. from an API request): non-empty, finite, strictly
-/// increasing t, orthonormal rotations. `field` prefixes messages, e.g. "path.poses".
-Status validate(const Path& path, std::string_view field = "path");
+/// increasing t, orthonormal rotations. Error::field is the pose's place, e.g. "[3].t" (none for
+/// an empty path): a caller places it with within(error, "path.poses").
+Status validate(const Path& path);
 
 }  // namespace slithers::path

@@ -33,13 +33,6 @@ inline constexpr double kQuaternionNormTolerance = 1e-6;
 /// Longest model name.
 inline constexpr std::size_t kMaxModelNameLength = 64;
 
-/// Puts `field` in front of a core error message. Core messages either start with a field path
-/// of their own ("joints[2].screw: ...", "options.lambda_v: ...") or are plain text. When the
-/// message starts with `core_prefix` (e.g. "options"), that prefix is replaced by `field`; another
-/// leading field path (text before ':' without spaces) is nested under `field`; plain text gets
-/// "field: " in front.
-Error prefix_error(Error error, std::string_view field, std::string_view core_prefix = {});
-
 // ----- names -----
 
 /// 1..64 characters of [A-Za-z0-9_.-], not "." or ".." (so a name is always a safe file name).
@@ -73,9 +66,10 @@ Result<model::Interval> interval_from_proto(const v1::Interval& interval, std::s
 // ----- models -----
 
 v1::RobotModel to_proto(const model::RobotModel& model);
-/// Converts and validates (model::validate, with messages prefixed by `field`), including the
-/// name rules of validate_model_name.
-Result<model::RobotModel> model_from_proto(const v1::RobotModel& model, std::string_view field = "model");
+/// Converts and validates once (model::make_shared_model; errors placed inside `field`),
+/// including the name rules of validate_model_name: the shared, validated model a planner runs on.
+Result<std::shared_ptr<const model::RobotModel>> model_from_proto(const v1::RobotModel& model,
+                                                                  std::string_view field = "model");
 /// URDF import options (without the text), validated against the base kind.
 Result<model::UrdfImportOptions> urdf_options_from_proto(const v1::UrdfImport& urdf,
                                                          std::string_view field = "urdf");
@@ -93,10 +87,11 @@ Result<v1::RobotModel> model_from_json(std::string_view json, std::string_view s
 /// headroom, headroom_weight and exact_penalty_subproblem are not in it (a server always uses
 /// their defaults), so only options with those defaults round-trip through it.
 v1::PlannerOptions to_proto(const optim::PlannerOptions& options);
-/// Fills defaults and validates against the model (optim::resolve). `default_dt` is used when
-/// options.dt is unset (see default_dt()); `start`, when given, is the start state the default
-/// posture is taken from (PlannerOptions::posture).
-Result<optim::PlannerOptions> options_from_proto(const v1::PlannerOptions& options,
+/// Converts (checking the message's shape: value counts, enums) and resolves against the model
+/// (optim::resolve, which checks the values; its errors placed inside `field`). `default_dt` is
+/// used when options.dt is unset (see default_dt()); `start`, when given, is the start state the
+/// default posture is taken from (PlannerOptions::posture).
+Result<optim::ResolvedOptions> options_from_proto(const v1::PlannerOptions& options,
                                                  const model::RobotModel& model,
                                                  std::string_view field = "options",
                                                  double default_dt = path::kDefaultStepDuration,

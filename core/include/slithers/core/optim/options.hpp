@@ -1,0 +1,107 @@
+#pragma once
+/// @file options.hpp
+/// What a planner is told: the weights of its objective (planner.hpp), its solver and its
+/// tolerances, and resolve(), which checks them against a model once and fills the defaults.
+
+#include <Eigen/Core>
+#include <string_view>
+
+#include "slithers/core/lie/se3.hpp"
+#include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/result.hpp"
+
+namespace slithers::optim {
+
+struct State;
+
+/// How the 6-vector pose error e is formed from reached T and goal G.
+enum class ErrorModel {
+  kGeodesic,  ///< e = Log(G^-1 T) on SE(3): the error in the goal frame, the same in any world frame (default)
+  kPaper,     ///< e = Log(T) - Log(G): the paper's Eq. (13); discontinuous where an angle crosses pi
+};
+std::string_view to_string(ErrorModel m) noexcept;
+Result<ErrorModel> parse_error_model(std::string_view text);  ///< "geodesic", "paper"
+
+/// The solver behind one step.
+enum class Algorithm {
+  kNewton,       ///< own: SQP on the exact-penalty merit function (default)
+  // The NLopt backends minimise the epsilon-smoothed exact penalty f + sqrt(||W e||^2 + eps^2)
+  // over the box, with analytic gradients (nlopt_solver.cpp).
+  kNloptSlsqp,   ///< NLopt LD_SLSQP
+  kNloptLbfgs,   ///< NLopt LD_LBFGS
+  kNloptMma,     ///< NLopt LD_MMA
+  kNloptCcsaq,   ///< NLopt LD_CCSAQ
+};
+std::string_view to_string(Algorithm a) noexcept;
+/// "newton", "slsqp", "lbfgs", "mma", "ccsaq" (also "nlopt_slsqp" etc.).
+Result<Algorithm> parse_algorithm(std::string_view text);
+
+struct PlannerOptions {
+  /// Duration of a step (s): the base integrates its velocities over it. For an explicit path it
+  /// is the duration of the first step (from the start state to the first goal); later steps
+  /// use the difference of the path's times.
+  double dt = 0.1;
+  /// Weights of the pose error [rx, ry, rz, x, y, z] (1/rad, 1/m). Paper: 25.
+  lie::Vec6 lambda_e = lie::Vec6::Constant(25.0);
+  /// Motion weights per variable (penalise u - u_{k-1}); empty = defaults (see resolve()).
+  Eigen::VectorXd lambda_v;
+  /// Posture weights per variable (penalise u - posture); empty = defaults.
+  Eigen::VectorXd lambda_p;
+  /// Posture per variable (base: velocities, normally 0; joints: positions). Empty = the model's
+  /// home posture (RobotModel::home_posture) if it declares one, else the start state's joint
+  /// positions with the base at rest; see resolve().
+  Eigen::VectorXd posture;
+  /// Jerk weight (paper: 0.001). Default 0, as in the reference code: a greedy step-by-step
+  /// penalty on the third difference is an unstable recursion unless (w_m + w_p)^2 > w_j w_p
+  /// (Jury's criterion on z^3 (w_j+w_m+w_p) - z^2 (3w_j+w_m) + 3 w_j z - w_j, per joint, with
+  /// w = the squared weights); at dt = 0.1 the paper's 0.001 gives w_j = 1 against w_m, w_p ~ 0.01
+  /// and the joints ring (measured: steady jerk 300-4000 rad/s^3). Values up to ~1e-4 are safe.
+  double lambda_j = 0.0;
+  /// Velocity headroom of the linear base velocities: beyond headroom * bound a variable pays
+  /// 1/2 headroom_weight (excess)^2 on top of f, so a saturating axis is relieved by the others
+  /// before it reaches its hard bound. Only a holonomic base can redistribute its linear speed
+  /// (by turning), so the default (-1) is 3.0 there and 0 (off) for the other kinds.
+  double headroom = 0.7;
+  double headroom_weight = -1.0;
+  ErrorModel error_model = ErrorModel::kGeodesic;
+  Algorithm algorithm = Algorithm::kNewton;
+  /// Pose error at which a step counts as converged (rad and m, max norm of e).
+  double tolerance = 1e-9;
+  /// Iteration cap of one step (own solvers: iterations; NLopt: objective evaluations).
+  int max_iterations = 200;
+  /// kNewton only. false (default): SQP with a separate penalty-Newton fallback. true: every
+  /// iteration solves the exact-penalty SQP subproblem min g^T d + 1/2 d^T H d + ||c + Jc d||
+  /// over the box, which moves continuously between the exact and the best-effort regime (issue
+  /// 13, part 1): on the twelve paper runs no step reaches the cap (at most 62 iterations against
+  /// 200) and the slowest step takes <= 0.35 ms (against <= 1.9 ms), with the same or lower RMSE;
+  /// but its different start transient leaves the holonomic vertical helix at dt 0.2 in a
+  /// steady state with a joint jerk of 5.45 rad/s^3 (limit 5) and a 2.5x median step time, so it
+  /// is not the default yet (tests/bench/core/step_stats paper --sl2qp).
+  bool exact_penalty_subproblem = false;
+};
+
+/// Options checked against one model with every default filled: what a StepPlanner runs with.
+/// Only resolve() makes one, so a holder (the server's request, StepPlanner::create) need not
+/// check it again. Its fields read as PlannerOptions'; a copy changed after resolve() is a plain
+/// PlannerOptions again in spirit: resolve it again (StepPlanner::create(PlannerOptions) does).
+class ResolvedOptions : public PlannerOptions {
+ public:
+  /// Resolved for no model (num_variables() == 0): StepPlanner::create refuses it.
+  ResolvedOptions() = default;
+  /// The number of variables of the model it was resolved for.
+  int num_variables() const noexcept { return static_cast<int>(lambda_v.size()); }
+
+ private:
+  friend Result<ResolvedOptions> resolve(const PlannerOptions&, const model::RobotModel&, const State*);
+  explicit ResolvedOptions(PlannerOptions options) : PlannerOptions(std::move(options)) {}
+};
+
+/// Fills defaults for a model and checks every field against it (sizes, finiteness, ranges).
+/// Errors name the field relative to the options (Error::field, e.g. "lambda_v": "lambda_v:
+/// expected 8 values, got 7"); a caller places them with within(). The default posture is the
+/// model's home posture, else `start`'s joint positions with the base at rest (zero velocities),
+/// clamped into the joints' position bounds.
+Result<ResolvedOptions> resolve(const PlannerOptions& options, const model::RobotModel& model,
+                                const State* start = nullptr);
+
+}  // namespace slithers::optim

@@ -1,0 +1,76 @@
+#include "slithers/core/optim/step.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "planner_problem.hpp"
+
+namespace slithers::optim {
+
+std::string_view to_string(StepStatus s) noexcept {
+  switch (s) {
+    case StepStatus::kConverged: return "converged";
+    case StepStatus::kBestEffort: return "best_effort";
+    case StepStatus::kMaxIterations: return "max_iterations";
+    case StepStatus::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(LimitKind k) noexcept {
+  switch (k) {
+    case LimitKind::kPosition: return "position";
+    case LimitKind::kVelocity: return "velocity";
+    case LimitKind::kAcceleration: return "acceleration";
+  }
+  return "unknown";
+}
+
+Result<LimitKind> parse_limit_kind(std::string_view text) {
+  for (const auto k : {LimitKind::kPosition, LimitKind::kVelocity, LimitKind::kAcceleration}) {
+    if (text == to_string(k)) return k;
+  }
+  return invalid_argument(fmt::format("limit kind: expected position, velocity or acceleration, got '{}'", text));
+}
+
+State zero_state(const model::RobotModel& model) {
+  return State{lie::SE3::identity(), Eigen::VectorXd::Zero(model.num_variables())};
+}
+
+Status validate(const State& s, const model::RobotModel& model) {
+  const int n = model.num_variables();
+  if (s.u.size() != n) return invalid_field("u", fmt::format("expected {} values, got {}", n, s.u.size()));
+  const lie::Mat3& R = s.world_T_base.rotation();
+  if (!R.allFinite() || !s.world_T_base.translation().allFinite()) return invalid_field("base_pose", "must be finite");
+  if ((R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
+    return invalid_field("base_pose", "rotation is not orthonormal");
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(s.u(i))) {
+      // "u[3] (wrist_2): ...": the variable's name follows the field path.
+      std::string field = fmt::format("u[{}]", i);
+      return Error{Code::kInvalidArgument,
+                   fmt::format("{} ({}): must be finite, got {}", field,
+                               model.variables[static_cast<std::size_t>(i)].name, s.u(i)),
+                   std::move(field)};
+    }
+  }
+  return {};
+}
+
+std::vector<StateExcess> state_excess(const State& s, const model::RobotModel& model) {
+  std::vector<StateExcess> out;
+  const int nb = model.num_base();
+  for (int i = 0; i < s.u.size() && i < model.num_variables(); ++i) {
+    const auto& v = model.variables[static_cast<std::size_t>(i)];
+    const bool base = i < nb;
+    const model::Interval& iv = base ? v.velocity : v.position;
+    const double x = s.u(i);
+    const LimitKind kind = base ? LimitKind::kVelocity : LimitKind::kPosition;
+    if (x > iv.upper + detail::bound_slack(iv.upper)) out.push_back({i, kind, x - iv.upper});
+    if (x < iv.lower - detail::bound_slack(iv.lower)) out.push_back({i, kind, x - iv.lower});
+  }
+  return out;
+}
+
+}  // namespace slithers::optim
