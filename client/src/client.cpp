@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "slithers/convert/convert.hpp"
+#include "slithers/convert/status.hpp"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "slithers/v1/planner.grpc.pb.h"
 
@@ -32,32 +33,6 @@ std::string_view to_string(ServingStatus s) noexcept {
 }
 
 namespace {
-
-/// gRPC status -> core Error. Codes core has map 1:1; the rest keep their name in the message.
-Error from_grpc(const grpc::Status& status) {
-  const std::string& msg = status.error_message();
-  switch (status.error_code()) {
-    case grpc::StatusCode::OK: return Error{Code::kOk, msg};
-    case grpc::StatusCode::CANCELLED: return Error{Code::kCancelled, msg};
-    case grpc::StatusCode::INVALID_ARGUMENT: return Error{Code::kInvalidArgument, msg};
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return Error{Code::kDeadlineExceeded, msg};
-    case grpc::StatusCode::NOT_FOUND: return Error{Code::kNotFound, msg};
-    case grpc::StatusCode::ALREADY_EXISTS: return Error{Code::kAlreadyExists, msg};
-    case grpc::StatusCode::PERMISSION_DENIED: return Error{Code::kPermissionDenied, msg};
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return Error{Code::kResourceExhausted, msg};
-    case grpc::StatusCode::FAILED_PRECONDITION: return Error{Code::kFailedPrecondition, msg};
-    case grpc::StatusCode::INTERNAL: return Error{Code::kInternal, msg};
-    case grpc::StatusCode::UNAVAILABLE: return Error{Code::kUnavailable, msg};
-    case grpc::StatusCode::UNAUTHENTICATED: return Error{Code::kUnauthenticated, msg};
-    case grpc::StatusCode::OUT_OF_RANGE: return Error{Code::kInvalidArgument, "OUT_OF_RANGE: " + msg};
-    case grpc::StatusCode::UNKNOWN: return Error{Code::kInternal, "UNKNOWN: " + msg};
-    case grpc::StatusCode::ABORTED: return Error{Code::kInternal, "ABORTED: " + msg};
-    case grpc::StatusCode::UNIMPLEMENTED: return Error{Code::kInternal, "UNIMPLEMENTED: " + msg};
-    case grpc::StatusCode::DATA_LOSS: return Error{Code::kInternal, "DATA_LOSS: " + msg};
-    default: break;
-  }
-  return Error{Code::kInternal, fmt::format("gRPC status {}: {}", static_cast<int>(status.error_code()), msg)};
-}
 
 std::string replica_of(const grpc::ClientContext& ctx) {
   const auto& md = ctx.GetServerInitialMetadata();
@@ -171,7 +146,7 @@ struct Client::Impl {
       Resp resp;
       const grpc::Status st = (stub.get()->*method)(&ctx, req, &resp);
       if (st.ok()) return resp;
-      Error e = from_grpc(st);
+      Error e = convert::from_grpc_status(st);
       if (e.code != Code::kUnavailable || attempt >= attempts) {
         if (e.code == Code::kUnavailable && attempts > 1)
           e.message = fmt::format("{} (after {} attempts)", e.message, attempt);
@@ -401,7 +376,7 @@ Result<PlanResult> Client::plan(const PlanRequest& request, const PlanHooks& hoo
     }
     Error e = st.ok() ? Error{Code::kUnavailable,
                               fmt::format("the stream ended after {} steps without a summary", received)}
-                      : from_grpc(st);
+                      : convert::from_grpc_status(st);
     if (e.code != Code::kUnavailable) return e;
     result.failed_attempts.push_back(e);
     if (number >= max_attempts) {
@@ -429,7 +404,7 @@ struct TrackSession::Impl {
       closed = true;
     }
     const grpc::Status st = stream->Finish();
-    failed = st.ok() ? Error{Code::kInternal, "the server closed the Track stream"} : from_grpc(st);
+    failed = st.ok() ? Error{Code::kInternal, "the server closed the Track stream"} : convert::from_grpc_status(st);
     return *failed;
   }
 };
@@ -480,7 +455,7 @@ Status TrackSession::finish() {
   while (im.stream->Read(&extra)) {
   }
   const grpc::Status st = im.stream->Finish();
-  im.failed = from_grpc(st);
+  im.failed = convert::from_grpc_status(st);
   if (st.ok()) return Status::Ok();
   return *im.failed;
 }
@@ -522,7 +497,7 @@ Result<HealthReply> Client::health(std::string_view service) const {
       reply.status = ServingStatus::kServiceUnknown;
       return reply;
     }
-    return from_grpc(st);
+    return convert::from_grpc_status(st);
   }
   switch (resp.status()) {
     case grpc::health::v1::HealthCheckResponse::SERVING: reply.status = ServingStatus::kServing; break;
