@@ -2,10 +2,8 @@
 # header speaks core types only; the generated stubs and the conversion layer stay PRIVATE.
 # slithers_cli: the `slithers` command-line client.
 
-# The HTML report module (owned separately; optional until it exists).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/CMakeLists.txt)
-  add_subdirectory(report)
-endif()
+# The HTML report module (slithers_report; owned separately).
+add_subdirectory(report)
 
 find_package(fmt REQUIRED)
 
@@ -30,11 +28,7 @@ add_library(slithers_cli_lib STATIC
 target_include_directories(slithers_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(slithers_cli_lib
   PUBLIC slithers::client slithers::core CLI11::CLI11
-  PRIVATE slithers_convert slithers_proto fmt::fmt)
-if(TARGET slithers_report)
-  target_link_libraries(slithers_cli_lib PRIVATE slithers_report)
-  target_compile_definitions(slithers_cli_lib PRIVATE SLITHERS_HAVE_REPORT=1)
-endif()
+  PRIVATE slithers_convert slithers_proto slithers_report fmt::fmt)
 slithers_enable_warnings(slithers_cli_lib)
 
 add_executable(slithers_cli cli/main.cpp)

@@ -29,9 +29,7 @@
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/urdf.hpp"
 #include "slithers/core/path/path.hpp"
-#ifdef SLITHERS_HAVE_REPORT
 #include "slithers/report/report.hpp"
-#endif
 
 namespace slithers::cli {
 namespace {
@@ -421,7 +419,6 @@ std::string trajectory_csv(const model::RobotModel& m, const std::vector<optim::
   return out.str();
 }
 
-#ifdef SLITHERS_HAVE_REPORT
 report::ReportSettings report_settings(const PlanSetup& setup, const std::string& robot, const std::string& path,
                                        const std::string& server) {
   report::ReportSettings settings;
@@ -432,7 +429,6 @@ report::ReportSettings report_settings(const PlanSetup& setup, const std::string
   settings.extra.emplace_back("server", server);
   return settings;
 }
-#endif
 
 // ----- plan -----
 
@@ -447,12 +443,6 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
     std::cerr << "slithers: error: plan: give exactly one of --path NAME and --path-file FILE\n";
     return kExitUsage;
   }
-#ifndef SLITHERS_HAVE_REPORT
-  if (!pf.report.empty()) {
-    std::cerr << "slithers: error: --report: this build has no HTML report module\n";
-    return kExitUsage;
-  }
-#endif
   client::PlanRequest req;
   req.robot = f.robot;
   std::size_t total = 0;
@@ -533,7 +523,6 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
       std::cout << "trajectory CSV: " << pf.csv << "\n";
     }
   }
-#ifdef SLITHERS_HAVE_REPORT
   if (!pf.report.empty()) {
     const auto settings = report_settings(*setup, f.robot, path_label, ctx.global.server);
     if (Status s = report::write_html_file(pf.report, *m, r->steps, r->metrics, settings); !s) {
@@ -543,7 +532,6 @@ int cmd_plan(const Context& ctx, const PlanCmdFlags& pf) {
       std::cout << "HTML report: " << pf.report << "\n";
     }
   }
-#endif
   print_metrics(std::cout, r->metrics, r->steps_solved);
   return exit_code;
 }
@@ -781,11 +769,7 @@ struct ReportFlags {
   double steady_start = 2.0;
 };
 
-int cmd_report([[maybe_unused]] const Context& ctx, [[maybe_unused]] const ReportFlags& rf) {
-#ifndef SLITHERS_HAVE_REPORT
-  std::cerr << "slithers: error: report: this build has no HTML report module\n";
-  return kExitUsage;
-#else
+int cmd_report(const Context& ctx, const ReportFlags& rf) {
   if (rf.robot.empty() && rf.model_file.empty()) {
     std::cerr << "slithers: error: report: give --robot NAME (model from the server) or --model FILE.json\n";
     return kExitUsage;
@@ -840,7 +824,6 @@ int cmd_report([[maybe_unused]] const Context& ctx, [[maybe_unused]] const Repor
   }
   std::cout << fmt::format("HTML report of {} steps: {}\n", steps->size(), rf.output);
   return kExitOk;
-#endif
 }
 
 // ----- health -----

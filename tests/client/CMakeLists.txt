@@ -13,11 +13,6 @@ target_compile_definitions(slithers_client_test_support PUBLIC
 target_link_libraries(slithers_client_test_support PUBLIC slithers_test_support GTest::gtest)
 slithers_enable_warnings(slithers_client_test_support)
 
-set(_report_def)
-if(TARGET slithers_report)
-  set(_report_def SLITHERS_HAVE_REPORT=1)
-endif()
-
 # The CLI's helpers alone (no server).
 add_executable(cli_unit_tests cli_unit_test.cpp)
 target_link_libraries(cli_unit_tests PRIVATE slithers_cli_lib GTest::gtest_main)
@@ -29,7 +24,6 @@ foreach(t client cli replica)
   target_link_libraries(${t}_tests PRIVATE
     slithers::client slithers_server_lib slithers_convert slithers::core
     slithers_client_test_support slithers_test_support GTest::gtest_main)
-  target_compile_definitions(${t}_tests PRIVATE ${_report_def})
   # The subprocess tests run the binaries: build them first.
   add_dependencies(${t}_tests slithers_cli slithers-server)
   slithers_enable_warnings(${t}_tests)

@@ -426,7 +426,6 @@ TEST_F(CliTest, InterruptCancelsThePlanOnTheServer) {
   EXPECT_TRUE(server_->wait_idle(std::chrono::seconds(60)));
 }
 
-#ifdef SLITHERS_HAVE_REPORT
 TEST_F(CliTest, PlanReportAndReportFromCsv) {
   const std::string csv = tmp_.file("t.csv"), html = tmp_.file("plan.html"), html2 = tmp_.file("again.html");
   const auto r = cli({"plan", "--robot", "husky_ur5e", "--path", "vertical_helix", "--duration", "3", "--csv", csv,
@@ -466,7 +465,6 @@ TEST_F(CliTest, PlanReportAndReportFromCsv) {
   EXPECT_EQ(wrong_count.exit_code, kUsage) << wrong_count.err;
   EXPECT_TRUE(contains(wrong_count.err, "--start-u: expected 8 values")) << wrong_count.err;
 }
-#endif
 
 }  // namespace
 }  // namespace slithers::testing
