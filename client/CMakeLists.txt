@@ -21,10 +21,22 @@ find_package(CLI11 CONFIG REQUIRED)
 # The CLI's commands as a library, so that tests can link the helpers (parsers, progress).
 add_library(slithers_cli_lib STATIC
   cli/cli_common.cpp
+  cli/context.cpp
   cli/json_syntax.cpp
-  cli/progress.cpp
+  cli/plan_flags.cpp
   cli/plan_output.cpp
-  cli/commands.cpp)
+  cli/progress.cpp
+  cli/robot_models.cpp
+  cli/run.cpp
+  cli/cmd_robots.cpp
+  cli/cmd_robot_show.cpp
+  cli/cmd_robot_put.cpp
+  cli/cmd_robot_delete.cpp
+  cli/cmd_robot_import.cpp
+  cli/cmd_plan.cpp
+  cli/cmd_plan_batch.cpp
+  cli/cmd_report.cpp
+  cli/cmd_health.cpp)
 target_include_directories(slithers_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(slithers_cli_lib
   PUBLIC slithers::client slithers::core CLI11::CLI11

@@ -32,54 +32,6 @@ std::string exit_code_help() {
          "  130 interrupted (SIGINT/SIGTERM): the plans in flight were cancelled\n";
 }
 
-Result<client::Options> client_options(const GlobalFlags& flags) {
-  client::Options o;
-  o.target = flags.server;
-  o.lb_policy = flags.lb_policy;
-  if (!std::isfinite(flags.timeout_s) || flags.timeout_s < 0.0)
-    return invalid_argument(fmt::format("--timeout: expected seconds >= 0, got {}", flags.timeout_s));
-  if (!std::isfinite(flags.plan_timeout_s) || flags.plan_timeout_s < 0.0)
-    return invalid_argument(fmt::format("--plan-timeout: expected seconds >= 0, got {}", flags.plan_timeout_s));
-  if (flags.max_message_mb < 1 || flags.max_message_mb > 2047)
-    return invalid_argument(fmt::format("--max-message-mb: expected 1..2047, got {}", flags.max_message_mb));
-  if (flags.retries < 0 || flags.retries > 100)
-    return invalid_argument(fmt::format("--retries: expected 0..100, got {}", flags.retries));
-  o.call_timeout = std::chrono::milliseconds(std::llround(flags.timeout_s * 1000.0));
-  o.plan_timeout = std::chrono::milliseconds(std::llround(flags.plan_timeout_s * 1000.0));
-  o.max_message_bytes = flags.max_message_mb * 1024 * 1024;
-  o.retry.max_attempts = flags.retries + 1;
-  o.tls = flags.tls;
-  o.tls_ca_file = flags.tls_ca;
-  o.tls_cert_file = flags.tls_cert;
-  o.tls_key_file = flags.tls_key;
-  o.tls_server_name = flags.tls_server_name;
-  if (flags.tls_cert.empty() != flags.tls_key.empty())
-    return invalid_argument(flags.tls_cert.empty() ? "--tls-key: needs --tls-cert (the client certificate) too"
-                                                   : "--tls-cert: needs --tls-key (its private key) too");
-  if (!flags.tls_server_name.empty() && !o.uses_tls())
-    return invalid_argument("--tls-server-name: only meaningful with TLS (set --tls-ca or --tls)");
-  return o;
-}
-
-Result<std::string> resolve_token(const GlobalFlags& flags) {
-  if (flags.token_file.empty()) return flags.env_token;
-  auto text = read_text_file(flags.token_file);
-  if (!text) return Error{text.error().code, "--token-file: " + text.error().message};
-  std::string_view rest = *text;
-  while (!rest.empty()) {
-    const std::size_t eol = std::min(rest.find('\n'), rest.size());
-    std::string_view line = rest.substr(0, eol);
-    rest.remove_prefix(std::min(eol + 1, rest.size()));
-    const std::size_t b = line.find_first_not_of(" \t\r");
-    if (b == std::string_view::npos || line[b] == '#') continue;
-    line.remove_prefix(b);
-    return std::string(line.substr(0, line.find_first_of(" \t\r")));
-  }
-  return invalid_argument(
-      fmt::format("--token-file: {}: holds no token (expected the token on its first non-comment line)",
-                  flags.token_file));
-}
-
 int exit_code_for(Code code) {
   switch (code) {
     case Code::kOk: return kExitOk;
@@ -135,6 +87,11 @@ int report_file_error(const Error& error) {
   std::cerr << "slithers: error: " << error.message << "\n";
   if (error.code == Code::kInternal) return kExitFailure;
   return kExitBadFile;
+}
+
+int usage_error(const Error& error) {
+  std::cerr << "slithers: error: " << error.message << "\n";
+  return kExitUsage;
 }
 
 Result<std::string> read_text_file(const std::string& path) {

@@ -5,12 +5,11 @@
 
 #include <Eigen/Core>
 #include <iosfwd>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "slithers/client/client.hpp"
+#include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/result.hpp"
 
@@ -29,42 +28,19 @@ enum ExitCode : int {
   kExitServerError = 7,   ///< the server failed (INTERNAL, UNKNOWN, ...)
   kExitTimeout = 8,       ///< deadline exceeded
   kExitUnconverged = 9,   ///< plan-batch --fail-on-unconverged: steps not converged in a steady state
+  kExitInterrupted = 130, ///< SIGINT/SIGTERM during plan or plan-batch: the plans in flight were cancelled
 };
 
 /// Text of the exit-code table for --help footers.
 std::string exit_code_help();
-
-/// Global flags, shared by every subcommand.
-struct GlobalFlags {
-  std::string server = "localhost:50051";
-  std::string lb_policy;
-  double timeout_s = 30.0;        ///< unary calls
-  double plan_timeout_s = 0.0;    ///< each plan attempt; 0 = none
-  int max_message_mb = 64;
-  int retries = 3;                ///< retries of idempotent calls after UNAVAILABLE
-  // Security (client/README.md, "Security").
-  bool tls = false;               ///< --tls: TLS with the system's roots
-  std::string tls_ca;             ///< --tls-ca, SLITHERS_TLS_CA (turns TLS on)
-  std::string tls_cert;           ///< --tls-cert, SLITHERS_TLS_CLIENT_CERT (mutual TLS)
-  std::string tls_key;            ///< --tls-key, SLITHERS_TLS_CLIENT_KEY
-  std::string tls_server_name;    ///< --tls-server-name, SLITHERS_TLS_SERVER_NAME
-  std::string token_file;         ///< --token-file, SLITHERS_TOKEN_FILE
-  std::string env_token;          ///< SLITHERS_TOKEN (never a flag: it would show in `ps`)
-};
-
-/// The bearer token: from --token-file (its first line that is neither blank nor a '#' comment,
-/// first field, so a server token-file line "<token> write" works too), else SLITHERS_TOKEN, else
-/// "". Errors name --token-file; the token itself never appears in a message.
-Result<std::string> resolve_token(const GlobalFlags& flags);
-
-/// Builds client options from the global flags; INVALID_ARGUMENT for a bad flag value.
-Result<client::Options> client_options(const GlobalFlags& flags);
 
 /// Prints "slithers: error: <what>: <message>" to stderr (with a hint for UNAVAILABLE) and
 /// returns the exit code for the error's code. `server` is named in connection errors.
 int report_error(std::string_view what, const Error& error, std::string_view server);
 /// For errors about a local file (always kExitBadFile unless the code says otherwise).
 int report_file_error(const Error& error);
+/// For a bad command line: prints "slithers: error: <message>" and returns kExitUsage.
+int usage_error(const Error& error);
 /// Exit code of a status code, per the table above.
 int exit_code_for(Code code);
 
