@@ -150,6 +150,15 @@ std::vector<std::string_view> split_list(std::string_view text) {
   return parts;
 }
 
+/// `list` unless it is an error or its length is not `expected`.
+template <typename List>
+Result<List> with_count(Result<List> list, std::string_view flag, int expected, std::string_view noun,
+                        std::string_view what) {
+  if (list && static_cast<int>(list->size()) != expected)
+    return invalid_argument(fmt::format("{}: expected {} {} {}, got {}", flag, expected, noun, what, list->size()));
+  return list;
+}
+
 Result<double> parse_number(std::string_view s, std::string_view flag) {
   // std::from_chars for double (GCC 12 has it); accepts inf/nan, which we reject below.
   double v = 0.0;
@@ -174,6 +183,11 @@ Result<std::vector<double>> parse_list(std::string_view text, std::string_view f
   }
   if (out.empty()) return invalid_argument(fmt::format("{}: expected at least one number", flag));
   return out;
+}
+
+Result<std::vector<double>> parse_list(std::string_view text, std::string_view flag, int expected,
+                                       std::string_view what) {
+  return with_count(parse_list(text, flag), flag, expected, "values", what);
 }
 
 Result<Eigen::VectorXd> parse_weights(std::string_view text, std::string_view flag, int expected,
@@ -215,6 +229,11 @@ Result<std::vector<model::Interval>> parse_intervals(std::string_view text, std:
   }
   if (out.empty()) return invalid_argument(fmt::format("{}: expected LO:HI[,LO:HI...]", flag));
   return out;
+}
+
+Result<std::vector<model::Interval>> parse_intervals(std::string_view text, std::string_view flag, int expected,
+                                                     std::string_view what) {
+  return with_count(parse_intervals(text, flag), flag, expected, "intervals", what);
 }
 
 bool stdout_is_tty() { return ::isatty(STDOUT_FILENO) == 1; }

@@ -49,13 +49,24 @@ Result<std::string> read_text_file(const std::string& path);
 /// Writes a file atomically (temporary file in the same directory, then rename).
 Status write_text_file(const std::string& path, std::string_view text);
 
+// List-valued flags: the one place that parses them. Only syntax and counts are checked here
+// (numbers, LO <= HI, how many); what a value may be is checked where the options are used (core,
+// the server), and cli_field_error() names the flag in those messages.
+
 /// Parses "a,b,c" (also whitespace-separated) into finite doubles; `flag` names the flag.
 Result<std::vector<double>> parse_list(std::string_view text, std::string_view flag);
-/// A list of either `expected` values or one value repeated; `what` names the flag.
+/// parse_list with exactly `expected` values: "<flag>: expected <n> values <what>, got <k>", where
+/// `what` says what they are for ("(one per variable of husky_ur5e)", "for a holonomic base").
+Result<std::vector<double>> parse_list(std::string_view text, std::string_view flag, int expected,
+                                       std::string_view what);
+/// A list of either `expected` values or one value repeated; `what` names the values.
 Result<Eigen::VectorXd> parse_weights(std::string_view text, std::string_view flag, int expected,
                                       std::string_view what);
 /// Parses "LO:HI,LO:HI" (or "X" for [-X, X]) into intervals.
 Result<std::vector<model::Interval>> parse_intervals(std::string_view text, std::string_view flag);
+/// parse_intervals with exactly `expected` intervals, as parse_list(text, flag, expected, what).
+Result<std::vector<model::Interval>> parse_intervals(std::string_view text, std::string_view flag, int expected,
+                                                     std::string_view what);
 
 /// True when stdout is a terminal (progress bar rather than plain lines).
 bool stdout_is_tty();

@@ -11,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "plan_flags.hpp"
 #include "robot_models.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 #include "slithers/core/metrics/metrics.hpp"
@@ -57,14 +58,9 @@ int write_report(const Context& ctx, const ReportFlags& rf) {
   }
   optim::State start = optim::zero_state(m);
   if (!rf.start_u.empty()) {
-    auto u = parse_list(rf.start_u, "--start-u");
-    if (!u) return usage_error(u.error());
-    if (static_cast<int>(u->size()) != m.num_variables()) {
-      std::cerr << fmt::format("slithers: error: --start-u: expected {} values (one per variable of {}), got {}\n",
-                               m.num_variables(), m.name, u->size());
-      return kExitUsage;
-    }
-    start.u = Eigen::Map<const Eigen::VectorXd>(u->data(), m.num_variables());
+    auto parsed = parse_start_state(rf.start_u, m);
+    if (!parsed) return usage_error(parsed.error());
+    start = std::move(parsed).value();
   }
   const auto metrics = metrics::compute(m, *steps, start, rf.steady_start);
   report::ReportSettings settings;

@@ -25,36 +25,19 @@ int robot_import(const Context& ctx, const ImportFlags& f) {
   opts.base_link = f.base_link;
   opts.tip_link = f.tip_link;
   auto kind = model::parse_base_kind(f.base_kind);
-  if (!kind) {
-    std::cerr << "slithers: error: --base-kind: " << kind.error().message << "\n";
-    return kExitUsage;
-  }
+  if (!kind) return usage_error(Error{kind.error().code, "--base-kind: " + kind.error().message});
   opts.base_kind = *kind;
+  // Syntax and counts only: the importer (core here, convert on the server) checks the values.
   const int nb = model::base_variable_count(opts.base_kind);
+  const std::string for_base = fmt::format("for a {} base", model::to_string(opts.base_kind));
   if (!f.base_limits.empty()) {
-    auto iv = parse_intervals(f.base_limits, "--base-limits");
-    if (!iv) {
-      std::cerr << "slithers: error: " << iv.error().message << "\n";
-      return kExitUsage;
-    }
-    if (static_cast<int>(iv->size()) != nb) {
-      std::cerr << fmt::format("slithers: error: --base-limits: expected {} intervals for a {} base, got {}\n", nb,
-                               model::to_string(opts.base_kind), iv->size());
-      return kExitUsage;
-    }
+    auto iv = parse_intervals(f.base_limits, "--base-limits", nb, for_base);
+    if (!iv) return usage_error(iv.error());
     opts.base_velocity = std::move(iv).value();
   }
   if (!f.base_max_accel.empty()) {
-    auto a = parse_list(f.base_max_accel, "--base-max-accel");
-    if (!a) {
-      std::cerr << "slithers: error: " << a.error().message << "\n";
-      return kExitUsage;
-    }
-    if (static_cast<int>(a->size()) != nb) {
-      std::cerr << fmt::format("slithers: error: --base-max-accel: expected {} values for a {} base, got {}\n", nb,
-                               model::to_string(opts.base_kind), a->size());
-      return kExitUsage;
-    }
+    auto a = parse_list(f.base_max_accel, "--base-max-accel", nb, for_base);
+    if (!a) return usage_error(a.error());
     opts.base_max_acceleration = std::move(a).value();
   }
   auto text = read_text_file(f.file);

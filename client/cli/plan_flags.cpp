@@ -93,14 +93,9 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, 
   o.tolerance = f.tolerance;
   o.max_iterations = f.max_iterations;
   if (!f.start_u.empty()) {
-    auto u = parse_list(f.start_u, "--start-u");
-    if (!u) return std::move(u).error();
-    if (static_cast<int>(u->size()) != n)
-      return invalid_argument(fmt::format("--start-u: expected {} values (one per variable of {}), got {}", n, m.name,
-                                          u->size()));
-    optim::State st;
-    st.u = Eigen::Map<const Eigen::VectorXd>(u->data(), n);
-    s.start = st;
+    auto start = parse_start_state(f.start_u, m);
+    if (!start) return std::move(start).error();
+    s.start = std::move(start).value();
   }
   // The defaults the server would fill (posture from the model or the start), checked here so
   // that a bad flag is named as the flag.
@@ -109,6 +104,14 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, 
   if (!resolved) return cli_field_error(within(std::move(resolved).error(), "options"));
   s.options = *resolved;
   return s;
+}
+
+Result<optim::State> parse_start_state(std::string_view text, const model::RobotModel& m) {
+  auto u = parse_list(text, "--start-u", m.num_variables(), fmt::format("(one per variable of {})", m.name));
+  if (!u) return std::move(u).error();
+  optim::State start = optim::zero_state(m);
+  start.u = Eigen::Map<const Eigen::VectorXd>(u->data(), m.num_variables());
+  return start;
 }
 
 std::string trajectory_csv(const model::RobotModel& m, const std::vector<optim::StepResult>& steps) {

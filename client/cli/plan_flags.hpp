@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "slithers/core/model/robot_model.hpp"
@@ -50,6 +51,9 @@ struct PlanSetup {
 
 /// `first_step`: the first step's duration when --dt is not given. Errors name the flag.
 Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, double first_step);
+
+/// --start-u: the start state, one value per variable of `m` (base at the world origin).
+Result<optim::State> parse_start_state(std::string_view text, const model::RobotModel& m);
 
 /// The trajectory CSV of a plan's steps (io::write_trajectory_*).
 std::string trajectory_csv(const model::RobotModel& m, const std::vector<optim::StepResult>& steps);

@@ -52,6 +52,22 @@ TEST(ParseIntervalsTest, PairsAndSymmetricBounds) {
   EXPECT_FALSE(parse_intervals("a:b", "--base-limits").ok());
 }
 
+TEST(CountedListTest, ExactCountOrAMessageSayingWhatFor) {
+  auto u = parse_list("1,2,3", "--start-u", 3, "(one per variable of r)");
+  ASSERT_TRUE(u.ok()) << u.error().message;
+  EXPECT_EQ(u->size(), 3u);
+  auto short_u = parse_list("1,2", "--start-u", 3, "(one per variable of r)");
+  ASSERT_FALSE(short_u.ok());
+  EXPECT_EQ(short_u.error().message, "--start-u: expected 3 values (one per variable of r), got 2");
+  auto iv = parse_intervals("1,1", "--base-limits", 3, "for a holonomic base");
+  ASSERT_FALSE(iv.ok());
+  EXPECT_EQ(iv.error().message, "--base-limits: expected 3 intervals for a holonomic base, got 2");
+  // A syntax error wins over the count.
+  auto bad = parse_intervals("1,x", "--base-limits", 3, "for a holonomic base");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("'x' is not a number"), std::string::npos) << bad.error().message;
+}
+
 TEST(JsonSyntaxTest, WellFormedJsonHasNoError) {
   EXPECT_FALSE(json_syntax_error(R"({"a": [1, -2.5e3, true, null, {"b": "x\"\u00e9"}], "c": {}})").has_value());
   EXPECT_FALSE(json_syntax_error("  [ ]  \n").has_value());
