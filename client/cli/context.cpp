@@ -102,9 +102,15 @@ Result<std::string> resolve_token(const GlobalFlags& flags) {
 }
 
 std::optional<client::Client> Context::connect(int& rc) const {
+  // Exit codes by stage and status code, never by message text: a bad option value is a bad
+  // command line (2), unusable security material a bad file (6).
   auto opts = client_options(global);
   if (!opts) {
     rc = usage_error(opts.error());
+    return std::nullopt;
+  }
+  if (Status s = client::check_options(*opts); !s) {
+    rc = usage_error(s.error());
     return std::nullopt;
   }
   // Local security files: a missing or unreadable one is a bad file (exit 6) naming the flag.
@@ -124,9 +130,10 @@ std::optional<client::Client> Context::connect(int& rc) const {
   opts->token = std::move(token).value();
   auto c = client::Client::connect(*opts);
   if (!c) {
+    // The values passed check_options: INVALID_ARGUMENT is about the security material (a TLS
+    // file that is not PEM, a character of the token); anything else, no channel.
     std::cerr << "slithers: error: " << c.error().message << "\n";
-    rc = c.error().message.rfind("tls_", 0) == 0 || c.error().message.rfind("token", 0) == 0 ? kExitBadFile
-                                                                                              : kExitUsage;
+    rc = c.error().code == Code::kInvalidArgument ? kExitBadFile : kExitUsage;
     return std::nullopt;
   }
   return std::move(c).value();

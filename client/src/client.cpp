@@ -70,16 +70,9 @@ Result<std::string> read_pem(const std::string& path, std::string_view option, s
 }
 
 /// Channel credentials of the options: TLS (server verified; optional client certificate) or
-/// insecure.
+/// insecure. The option values are checked already (check_options).
 Result<std::shared_ptr<grpc::ChannelCredentials>> channel_credentials(const Options& o) {
-  if (!o.uses_tls()) {
-    if (!o.tls_server_name.empty())
-      return invalid_argument("tls_server_name: only meaningful with TLS (set tls or tls_ca_file)");
-    return grpc::InsecureChannelCredentials();
-  }
-  if (o.tls_cert_file.empty() != o.tls_key_file.empty())
-    return invalid_argument(o.tls_cert_file.empty() ? "tls_key_file: needs tls_cert_file (the client certificate) too"
-                                                    : "tls_cert_file: needs tls_key_file (its private key) too");
+  if (!o.uses_tls()) return grpc::InsecureChannelCredentials();
   grpc::SslCredentialsOptions ssl;
   if (!o.tls_ca_file.empty()) {
     auto ca = read_pem(o.tls_ca_file, "tls_ca_file", "-----BEGIN CERTIFICATE-----");
@@ -157,7 +150,7 @@ struct Client::Impl {
   }
 };
 
-Result<Client> Client::connect(const Options& options) {
+Status check_options(const Options& options) {
   if (options.target.empty()) return invalid_argument("target: expected a gRPC target, got an empty string");
   if (!options.lb_policy.empty() && options.lb_policy != "pick_first" && options.lb_policy != "round_robin")
     return invalid_argument(
@@ -172,6 +165,17 @@ Result<Client> Client::connect(const Options& options) {
     return invalid_argument("retry: backoff durations must be >= 0");
   if (options.call_timeout.count() < 0 || options.plan_timeout.count() < 0)
     return invalid_argument("call_timeout, plan_timeout: expected >= 0");
+  if (options.tls_cert_file.empty() != options.tls_key_file.empty())
+    return invalid_argument(options.tls_cert_file.empty()
+                                ? "tls_key_file: needs tls_cert_file (the client certificate) too"
+                                : "tls_cert_file: needs tls_key_file (its private key) too");
+  if (!options.tls_server_name.empty() && !options.uses_tls())
+    return invalid_argument("tls_server_name: only meaningful with TLS (set tls or tls_ca_file)");
+  return Status::Ok();
+}
+
+Result<Client> Client::connect(const Options& options) {
+  if (Status s = check_options(options); !s) return s.error();
   if (Status s = check_token(options.token); !s) return s.error();
   auto creds = channel_credentials(options);
   if (!creds) return std::move(creds).error();

@@ -399,6 +399,25 @@ TEST(ClientOptionsTest, BadOptionsNameTheField) {
   ASSERT_FALSE(client::Client::connect(o).ok());
 }
 
+TEST(ClientOptionsTest, CheckOptionsChecksValuesAndReadsNoFile) {
+  client::Options o;
+  o.tls_ca_file = "/nonexistent/ca.pem";  // a file problem is connect()'s, not a value problem
+  o.token = "has a space";
+  EXPECT_TRUE(client::check_options(o).ok());
+  EXPECT_FALSE(client::Client::connect(o).ok());
+  o.tls_cert_file = "/nonexistent/cert.pem";  // without its key
+  const Status pair = client::check_options(o);
+  ASSERT_FALSE(pair.ok());
+  EXPECT_EQ(pair.error().code, Code::kInvalidArgument);
+  EXPECT_NE(pair.error().message.find("tls_key_file"), std::string::npos) << pair.error().message;
+  o = client::Options{};
+  o.tls_server_name = "localhost";  // without TLS
+  EXPECT_FALSE(client::check_options(o).ok());
+  o = client::Options{};
+  o.target = "";
+  EXPECT_FALSE(client::check_options(o).ok());
+}
+
 TEST(ClientUnreachableTest, NoServerIsUnavailableAfterTheRetries) {
   // A port nobody listens on: bind one, read its number, close it.
   auto s = server::Server::start(config_for("", "gone"));

@@ -212,12 +212,20 @@ struct HealthReply {
   std::string replica;  ///< if the server sent "x-slithers-replica"
 };
 
+/// Checks the option values, without reading anything: target non-empty, known lb_policy,
+/// positive sizes and attempts, deadlines >= 0, cert and key together, tls_server_name only with
+/// TLS. INVALID_ARGUMENT naming the option. Client::connect() starts with it; a caller that
+/// treats a bad value apart from unusable security material (the CLI's exit codes 2 and 6) calls
+/// it first.
+Status check_options(const Options& options);
+
 class Client {
  public:
-  /// Checks the options (target non-empty, known lb_policy, positive sizes and attempts, TLS files
-  /// readable PEM, cert and key together, token characters) and creates the channel. Does not
-  /// contact the server: gRPC connects (and does the TLS handshake) on the first call; a handshake
-  /// failure (wrong CA, name mismatch, client certificate refused) is UNAVAILABLE.
+  /// check_options(), then the security material: the token's characters and the TLS files
+  /// (readable, PEM), INVALID_ARGUMENT naming the option; then creates the channel (INTERNAL if
+  /// gRPC makes none). Does not contact the server: gRPC connects (and does the TLS handshake) on
+  /// the first call; a handshake failure (wrong CA, name mismatch, client certificate refused) is
+  /// UNAVAILABLE.
   static Result<Client> connect(const Options& options);
 
   ~Client();
