@@ -1,6 +1,14 @@
-# slithers_client: the thin C++ client library (one class, slithers::client::Client). Its public
-# header speaks core types only; the generated stubs and the conversion layer stay PRIVATE.
-# slithers_cli: the `slithers` command-line client.
+# client/: everything that calls the service.
+#   include/, src/  slithers_client: the thin C++ client library (one class, slithers::client::Client).
+#                   Its public header speaks core types only; the generated stubs and the
+#                   conversion layer stay PRIVATE.
+#   cli/            slithers_cli: the `slithers` command-line client. run.cpp builds the app and
+#                   dispatches; each subcommand is a cmd_<name>.cpp that registers its own flags;
+#                   context.* (global flags, connecting), plan_flags.* (flags of plan and
+#                   plan-batch), cli_common.* (exit codes, errors, list parsers, files) are shared.
+#                   slithers_cli_lib holds all of it but main(), for the tests.
+#   report/         slithers_report: the self-contained HTML report of a plan.
+#   python/         the Python package `slithers` (not built by CMake; tests/python).
 
 # The HTML report module (slithers_report; owned separately).
 add_subdirectory(report)
