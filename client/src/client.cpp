@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "slithers/convert/convert.hpp"
+#include "slithers/convert/protocol.hpp"
 #include "slithers/convert/status.hpp"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "slithers/v1/planner.grpc.pb.h"
@@ -36,7 +37,7 @@ namespace {
 
 std::string replica_of(const grpc::ClientContext& ctx) {
   const auto& md = ctx.GetServerInitialMetadata();
-  const auto it = md.find(grpc::string_ref(kReplicaMetadataKey.data(), kReplicaMetadataKey.size()));
+  const auto it = md.find(convert::kReplicaMetadataKey);
   if (it == md.end()) return {};
   return std::string(it->second.data(), it->second.size());
 }
@@ -90,14 +91,12 @@ Result<std::shared_ptr<grpc::ChannelCredentials>> channel_credentials(const Opti
   return grpc::SslCredentials(ssl);
 }
 
-Status check_token(const std::string& token) {
-  for (std::size_t i = 0; i < token.size(); ++i) {
-    const char c = token[i];
-    if (c < 0x21 || c > 0x7e)
-      return invalid_argument(fmt::format("token: character {} is not printable ASCII without spaces (0x{:02x})",
-                                          i + 1, static_cast<unsigned>(static_cast<unsigned char>(c))));
-  }
-  return Status::Ok();
+/// The token rule is the protocol's (convert::find_bad_token_char); the message never shows the token.
+Status check_token(std::string_view token) {
+  const std::size_t bad = convert::find_bad_token_char(token);
+  if (bad == std::string_view::npos) return Status::Ok();
+  return invalid_argument(fmt::format("token: character {} is not printable ASCII without spaces (0x{:02x})", bad + 1,
+                                      static_cast<unsigned>(static_cast<unsigned char>(token[bad]))));
 }
 
 }  // namespace
@@ -113,7 +112,7 @@ struct Client::Impl {
 
   /// Per-call metadata: the bearer token.
   void authorize(grpc::ClientContext& ctx) const {
-    if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
+    if (!authorization.empty()) ctx.AddMetadata(convert::kAuthorizationMetadataKey, authorization);
   }
 
   std::chrono::milliseconds backoff(int attempt) const {
@@ -182,7 +181,7 @@ Result<Client> Client::connect(const Options& options) {
 
   auto impl = std::make_shared<Impl>();
   impl->options = options;
-  if (!options.token.empty()) impl->authorization = "Bearer " + options.token;
+  if (!options.token.empty()) impl->authorization = convert::authorization_value(options.token);
   grpc::ChannelArguments args;
   if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
   args.SetMaxReceiveMessageSize(options.max_message_bytes);

@@ -11,9 +11,10 @@
 ///   "ipv4:127.0.0.1:5001,127.0.0.1:5002"      a static list of replicas
 /// With Options::lb_policy = "round_robin" each call (each Plan) goes to the next ready replica.
 ///
-/// Errors are slithers::Status / slithers::Result<T>. gRPC status codes map onto Code 1:1 where
-/// Code has the code; OUT_OF_RANGE maps to kInvalidArgument and the others (UNKNOWN, ABORTED,
-/// UNIMPLEMENTED, DATA_LOSS) to kInternal, with the gRPC code's name in the message. Messages are
+/// Errors are slithers::Status / slithers::Result<T>, mapped from gRPC by the protocol's one
+/// mapping (slithers/convert/status.hpp): gRPC status codes map onto Code 1:1 where Code has the
+/// code; OUT_OF_RANGE maps to kInvalidArgument and the others (UNKNOWN, ABORTED, UNIMPLEMENTED,
+/// DATA_LOSS) to kInternal, with the gRPC code's name in the message. Messages are
 /// the server's own (they name the field), unchanged; callers that show them to humans add the
 /// target themselves.
 ///
@@ -37,9 +38,6 @@
 #include "slithers/core/result.hpp"
 
 namespace slithers::client {
-
-/// Name of the initial-metadata key in which a server reports which replica served a call.
-inline constexpr std::string_view kReplicaMetadataKey = "x-slithers-replica";
 
 /// Retry of idempotent calls (reads, PutRobot and Plan) that failed with UNAVAILABLE: exponential backoff
 /// initial * multiplier^(attempt-1), capped at max_backoff, with +-20 % jitter.
