@@ -21,13 +21,12 @@
 
 #include "slithers/core/model/urdf.hpp"
 
+#include "slithers/core/io/file.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,27 +57,6 @@ bool looks_like_xml(std::string_view text) {
     return c == '<';
   }
   return false;
-}
-
-/// Reads a file; NOT_FOUND if it cannot be opened.
-Result<std::string> read_file(std::string_view path) {
-  const std::string p(path);
-  // Text that was meant as XML but does not start with '<' would otherwise flood the message.
-  constexpr std::size_t kMaxShown = 200;
-  const std::string shown = p.size() <= kMaxShown ? p : p.substr(0, kMaxShown) + "...";
-  std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) {
-    return invalid_argument("urdf: '" + shown + "' is a directory, expected a URDF file");
-  }
-  std::ifstream in(p, std::ios::binary);
-  if (!in) {
-    return Error{Code::kNotFound, "urdf: cannot open file '" + shown +
-                                      "' (URDF text must start with '<'; anything else is a file path)"};
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return Error{Code::kNotFound, "urdf: cannot read file '" + shown + "'"};
-  return ss.str();
 }
 
 #ifdef SLITHERS_HAVE_URDFDOM
@@ -739,17 +717,14 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
 }  // namespace
 
 Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& options) {
-  std::string xml;
-  if (looks_like_xml(urdf)) {
-    xml = std::string(urdf);
-  } else {
-    if (urdf.empty()) return invalid_argument("urdf: empty (expected URDF XML text or a file path)");
-    auto text = read_file(urdf);
-    if (!text.ok()) return std::move(text).error();
-    xml = std::move(text).value();
+  if (!looks_like_xml(urdf)) {
+    if (urdf.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+      return invalid_argument("urdf: empty (expected URDF XML text)");
+    }
+    return invalid_argument("urdf: expected URDF XML text, starting with '<'");
   }
 #ifdef SLITHERS_HAVE_URDFDOM
-  auto parsed = parse(xml);
+  auto parsed = parse(std::string(urdf));
   if (!parsed.ok()) return std::move(parsed).error();
   auto result = import(*parsed.value(), options);
   // urdfdom's links own their children (shared_ptr): links that form a cycle would keep each
@@ -762,6 +737,15 @@ Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& opt
   (void)options;
   return Error{Code::kFailedPrecondition, "urdf: this build of slithers has no URDF support (urdfdom not found)"};
 #endif
+}
+
+Result<RobotModel> load_urdf_file(const std::string& path, const UrdfImportOptions& options) {
+  auto text = io::read_file(path, io::kMaxTextFileBytes);
+  if (!text.ok()) {
+    Error e = std::move(text).error();
+    return Error{e.code, "urdf: " + e.message};
+  }
+  return load_urdf(*text, options);
 }
 
 }  // namespace slithers::model

@@ -46,19 +46,10 @@ Result<std::shared_ptr<const model::RobotModel>> model_of(const v1::PutRobotRequ
     case v1::PutRobotRequest::kUrdf: {
       const auto& u = req.urdf();
       *label = u.name().empty() ? "(urdf)" : u.name();
-      const auto first = u.text().find_first_not_of(" \t\r\n");
-      if (first == std::string::npos || u.text()[first] != '<') {
-        return invalid_argument("urdf.text: expected URDF XML text starting with '<' (the server reads no files)");
-      }
       auto opts = convert::urdf_options_from_proto(u, "urdf");
       if (!opts) return std::move(opts).error();
-      auto m = model::load_urdf(u.text(), *opts);
-      if (!m) {
-        Error e = std::move(m).error();
-        // The import reads text, never a file: NOT_FOUND would be misleading here.
-        if (e.code == Code::kNotFound) e.code = Code::kInvalidArgument;
-        return e;  // load_urdf's messages start with "urdf"
-      }
+      auto m = model::load_urdf(u.text(), *opts);  // text only: the server reads no files
+      if (!m) return std::move(m).error();  // load_urdf's messages start with "urdf"
       if (!u.description().empty()) m->description = u.description();
       if (auto s = convert::validate_model_name(m->name, "urdf.name"); !s) {
         return Error{Code::kInvalidArgument,

@@ -7,8 +7,7 @@
 ///   byte 1, byte 2: base_link, tip_link: 0 = empty (the defaults), k = the (k-1)-th
 ///           `<link name="...">` found in the text (modulo their number), so that the fuzzer
 ///           reaches real chains.
-/// Text that does not start with '<' (after whitespace) is skipped, as the server does: load_urdf
-/// would read it as a file path. An accepted model must pass make_shared_model.
+/// load_urdf reads no file, whatever the text. An accepted model must pass make_shared_model.
 
 #include <string>
 #include <string_view>
@@ -48,8 +47,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace slithers;
   if (size < 3) return 0;
   const std::string_view text = fuzz::as_text(data + 3, size - 3);
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos || text[first] != '<') return 0;
 
   const std::uint8_t flags = data[0];
   model::UrdfImportOptions options;

@@ -258,7 +258,7 @@ TEST_F(ServiceErrors, ModelManagementErrors) {
     v1::PutRobotResponse resp;
     const auto s = stub.PutRobot(&ctx, req, &resp);
     EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("urdf.text: expected URDF XML text"), std::string::npos) << s.error_message();
+    EXPECT_NE(s.error_message().find("urdf: expected URDF XML text"), std::string::npos) << s.error_message();
   }
   {
     grpc::ClientContext ctx;

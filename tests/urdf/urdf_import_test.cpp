@@ -124,7 +124,7 @@ TEST(UrdfImport, ToyChainGivesHandComputedScrews) {
 
 TEST(UrdfImport, TextAndPathGiveTheSameModel) {
   const std::string path = urdf_path("ur5e.urdf");
-  auto from_path = model::load_urdf(path, {});
+  auto from_path = model::load_urdf_file(path, {});
   auto from_text = model::load_urdf("\n  " + read_text(path), {});
   ASSERT_TRUE(from_path.ok()) << from_path.error().message;
   ASSERT_TRUE(from_text.ok()) << from_text.error().message;
@@ -141,7 +141,7 @@ TEST(UrdfImport, TextWithByteOrderMarkIsText) {
 }
 
 TEST(UrdfImport, Ur5eDefaultsPickRootAndToolFrame) {
-  auto r = model::load_urdf(urdf_path("ur5e.urdf"), {});
+  auto r = model::load_urdf_file(urdf_path("ur5e.urdf"), {});
   ASSERT_TRUE(r.ok()) << r.error().message;
   const RobotModel& m = r.value();
   EXPECT_EQ(m.name, "ur5e");
@@ -168,7 +168,7 @@ TEST(UrdfImport, Ur5eExplicitChainAndName) {
   o.name = "my_ur5e";
   o.base_link = "base_link";
   o.tip_link = "wrist_3_link";
-  auto r = model::load_urdf(urdf_path("ur5e.urdf"), o);
+  auto r = model::load_urdf_file(urdf_path("ur5e.urdf"), o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->name, "my_ur5e");
   EXPECT_EQ(r->num_joints(), 6);
@@ -178,7 +178,7 @@ TEST(UrdfImport, Ur5eExplicitChainAndName) {
 TEST(UrdfImport, BaseVariablesFromOptions) {
   UrdfImportOptions o;
   o.base_kind = BaseKind::kDifferentialDrive;
-  auto dd = model::load_urdf(urdf_path("ur5e.urdf"), o);
+  auto dd = model::load_urdf_file(urdf_path("ur5e.urdf"), o);
   ASSERT_TRUE(dd.ok()) << dd.error().message;
   ASSERT_EQ(dd->num_variables(), 8);
   EXPECT_EQ(dd->variables[0].name, "base_omega");
@@ -192,7 +192,7 @@ TEST(UrdfImport, BaseVariablesFromOptions) {
   o.base_kind = BaseKind::kHolonomic;
   o.base_velocity = {{-1.0, 1.0}, {-2.0, 2.0}, {-0.5, 0.5}};
   o.base_max_acceleration = {3.0, 4.0, 5.0};
-  auto h = model::load_urdf(urdf_path("ur5e.urdf"), o);
+  auto h = model::load_urdf_file(urdf_path("ur5e.urdf"), o);
   ASSERT_TRUE(h.ok()) << h.error().message;
   ASSERT_EQ(h->num_variables(), 9);
   EXPECT_EQ(h->variables[1].name, "base_vx");
@@ -239,7 +239,7 @@ UrdfImportOptions husky_options() {
 TEST(UrdfImport, HuskyDefaultTipIsTheArmTool) {
   UrdfImportOptions o;
   o.base_kind = BaseKind::kDifferentialDrive;
-  auto r = model::load_urdf(urdf_path("husky_ur5e.urdf"), o);  // base = root = base_link
+  auto r = model::load_urdf_file(urdf_path("husky_ur5e.urdf"), o);  // base = root = base_link
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_THAT(r->description, HasSubstr("base_link -> ur_arm_tool0"));
   EXPECT_EQ(r->num_joints(), 6);  // the wheels are not on the chain
@@ -261,7 +261,7 @@ TEST(UrdfImport, HuskyDefaultTipIsTheArmTool) {
 //  5. Limits: the URDF's elbow is limited to [-pi, pi] and every joint to 3.14 rad/s; the
 //     built-in uses [-2 pi, 2 pi] for all joints and no velocity bound.
 TEST(UrdfImport, HuskyMatchesBuiltinModelUpToMountAndRounding) {
-  auto r = model::load_urdf(urdf_path("husky_ur5e.urdf"), husky_options());
+  auto r = model::load_urdf_file(urdf_path("husky_ur5e.urdf"), husky_options());
   ASSERT_TRUE(r.ok()) << r.error().message;
   const RobotModel& urdf = r.value();
   const RobotModel builtin = model::husky_ur5e();
@@ -332,16 +332,22 @@ constexpr const char* kTwoLinks = R"(<robot name="r"><link name="a"/><link name=
     <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)";
 
 TEST(UrdfImportRejects, MissingFileIsNotFound) {
-  EXPECT_TRUE(fails_with(model::load_urdf("/nonexistent/dir/robot.urdf", {}), Code::kNotFound,
-                         {"/nonexistent/dir/robot.urdf", "cannot open"}));
+  EXPECT_TRUE(fails_with(model::load_urdf_file("/nonexistent/dir/robot.urdf", {}), Code::kNotFound,
+                         {"urdf: cannot read", "/nonexistent/dir/robot.urdf", "No such file"}));
 }
 
 TEST(UrdfImportRejects, DirectoryIsNotAFile) {
-  EXPECT_TRUE(fails_with(model::load_urdf(testing::source_dir() + "/tests/data/urdf", {}), Code::kInvalidArgument, {"is a directory"}));
+  EXPECT_TRUE(fails_with(model::load_urdf_file(testing::source_dir() + "/tests/data/urdf", {}), Code::kInvalidArgument, {"is a directory"}));
 }
 
 TEST(UrdfImportRejects, EmptyInput) {
   EXPECT_TRUE(fails_with(model::load_urdf("", {}), Code::kInvalidArgument, {"urdf: empty"}));
+  EXPECT_TRUE(fails_with(model::load_urdf(" \n\t", {}), Code::kInvalidArgument, {"urdf: empty"}));
+}
+
+TEST(UrdfImportRejects, TextThatIsNotXmlIsNotReadAsAPath) {
+  EXPECT_TRUE(fails_with(model::load_urdf(urdf_path("ur5e.urdf"), {}), Code::kInvalidArgument,
+                         {"urdf: expected URDF XML text, starting with '<'"}));
 }
 
 TEST(UrdfImportRejects, MalformedXml) {
@@ -381,7 +387,7 @@ TEST(UrdfImportRejects, TipNotBelowBase) {
 }
 
 TEST(UrdfImportRejects, TipOnASiblingBranch) {
-  auto r = model::load_urdf(urdf_path("husky_ur5e.urdf"),
+  auto r = model::load_urdf_file(urdf_path("husky_ur5e.urdf"),
                             chain("front_left_wheel_link", "ur_arm_tool0"));
   EXPECT_TRUE(fails_with(r, Code::kInvalidArgument, {"'ur_arm_tool0'", "not below base_link", "'front_left_wheel_link'"}));
 }

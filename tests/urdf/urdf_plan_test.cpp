@@ -39,7 +39,7 @@ TEST(UrdfPlan, PaperPathsWithImportedHuskyMeetBuiltinAccuracy) {
   o.tip_link = "ur_arm_tool0";
   o.base_kind = model::BaseKind::kDifferentialDrive;
   o.base_velocity = {{-std::numbers::pi, std::numbers::pi}, {-5.0, 5.0}};  // PAPER.md
-  auto imported = model::load_urdf(testing::urdf_file("husky_ur5e.urdf"), o);
+  auto imported = model::load_urdf_file(testing::urdf_file("husky_ur5e.urdf"), o);
   ASSERT_TRUE(imported.ok()) << imported.error().message;
   const model::RobotModel builtin = model::husky_ur5e();
 

@@ -28,10 +28,14 @@ struct UrdfImportOptions {
   std::vector<double> base_max_acceleration;
 };
 
-/// `urdf` is either the URDF XML text or a path to a file (text is recognised by a leading '<'
-/// after whitespace). INVALID_ARGUMENT with a clear message for malformed XML, a missing link,
-/// a tip not below the base, mimic / floating / planar joints in the chain, a directory; NOT_FOUND
-/// for a missing or unreadable file; FAILED_PRECONDITION in a build without urdfdom.
+/// Imports the URDF XML text `urdf` (a UTF-8 byte order mark and white space may precede the
+/// first '<'). INVALID_ARGUMENT with a clear message for empty text or text that does not start
+/// with '<', malformed XML, a missing link, a tip not below the base, mimic / floating / planar
+/// joints in the chain; FAILED_PRECONDITION in a build without urdfdom. Reads no file.
 Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& options);
+
+/// load_urdf on the contents of the file `path` (io::read_file, messages prefixed "urdf: "):
+/// also NOT_FOUND for a missing file and INVALID_ARGUMENT for a directory or an unreadable file.
+Result<RobotModel> load_urdf_file(const std::string& path, const UrdfImportOptions& options);
 
 }  // namespace slithers::model
