@@ -15,6 +15,7 @@
 #include "plan_output.hpp"
 #include "progress.hpp"
 #include "robot_models.hpp"
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/path/path.hpp"
 #include "slithers/report/report.hpp"
 
@@ -55,7 +56,7 @@ int plan(const Context& ctx, const PlanCmdFlags& pf) {
   std::string path_label;
   double first_step = path::kDefaultStepDuration;
   if (!f.path_file.empty()) {
-    auto p = path::read_csv_file(f.path_file);
+    auto p = io::read_path_file(f.path_file);
     if (!p) return report_file_error(p.error());
     req.poses = std::move(p).value();
     total = req.poses.size();

@@ -23,6 +23,7 @@
 #include "plan_flags.hpp"
 #include "progress.hpp"
 #include "robot_models.hpp"
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/path/path.hpp"
 
 namespace slithers::cli {
@@ -104,7 +105,7 @@ int plan_batch(const Context& ctx, const BatchFlags& bf) {
   std::deque<std::size_t> queue;
   // Local validation first: an invalid file fails at once (with its line), it is not retried.
   for (std::size_t i = 0; i < items.size(); ++i) {
-    auto p = path::read_csv_file(items[i].file.string());
+    auto p = io::read_path_file(items[i].file.string());
     if (!p) {
       items[i].message = p.error().message;
       progress.finished(false, fmt::format("FAILED {}: {}", items[i].file.filename().string(), p.error().message));

@@ -4,7 +4,6 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -45,12 +44,7 @@ int write_report(const Context& ctx, const ReportFlags& rf) {
     if (!remote) return robot_error("report", remote.error(), rf.robot, ctx.global.server);
     m = std::move(remote).value();
   }
-  std::ifstream in(rf.csv);
-  if (!in) {
-    std::cerr << "slithers: error: " << rf.csv << ": cannot open the trajectory file\n";
-    return kExitBadFile;
-  }
-  auto steps = io::read_trajectory(in, m, rf.csv);
+  auto steps = io::read_trajectory_file(rf.csv, m);
   if (!steps) return report_file_error(steps.error());
   if (steps->empty()) {
     std::cerr << "slithers: error: " << rf.csv << ": no steps\n";

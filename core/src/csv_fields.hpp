@@ -1,7 +1,11 @@
 #pragma once
-// Private: splitting a CSV line into trimmed fields, shared by the path and trajectory readers.
+// Private: splitting a CSV line into trimmed fields, shared by the path and trajectory readers,
+// and the number format of their writers.
 
+#include <array>
+#include <charconv>
 #include <istream>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +49,13 @@ inline bool next_record(std::istream& in, std::string& line, std::size_t& line_n
     return true;
   }
   return false;
+}
+
+/// 17 significant digits: enough to read back the same double.
+inline void put_number(std::ostream& out, double x) {
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x, std::chars_format::general, 17);
+  out.write(buf.data(), res.ptr - buf.data());
 }
 
 }  // namespace slithers::detail

@@ -2,6 +2,7 @@
 /// The trajectory CSV (schema in trajectory_csv.hpp): writer and a checking reader.
 
 #include "csv_fields.hpp"
+#include "slithers/core/io/file.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 
 #include <fmt/format.h>
@@ -13,7 +14,9 @@
 #include <limits>
 #include <optional>
 #include <ostream>
+#include <sstream>
 #include <system_error>
+#include <utility>
 
 namespace slithers::io {
 namespace {
@@ -26,12 +29,6 @@ constexpr std::array<std::string_view, 7> kPoseSuffixes = {"x", "y", "z", "qw", 
 constexpr std::array<optim::StepStatus, 4> kStatuses = {
     optim::StepStatus::kConverged, optim::StepStatus::kBestEffort, optim::StepStatus::kMaxIterations,
     optim::StepStatus::kFailed};
-
-void put_number(std::ostream& out, double x) {
-  std::array<char, 32> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x, std::chars_format::general, 17);
-  out.write(buf.data(), res.ptr - buf.data());
-}
 
 /// Unit quaternion of a rotation with w >= 0; at w = 0 exactly (a rotation by pi) the first
 /// non-zero of x, y, z is made positive, so that the sign is always determined.
@@ -58,7 +55,7 @@ void put_pose(std::ostream& out, const lie::SE3& pose) {
   const std::array<double, 7> v = {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()};
   for (double x : v) {
     out << ',';
-    put_number(out, x);
+    detail::put_number(out, x);
   }
 }
 
@@ -262,17 +259,17 @@ void write_trajectory_header(std::ostream& out, const model::RobotModel& model) 
 
 void write_trajectory_row(std::ostream& out, const optim::StepResult& step, const model::RobotModel& model) {
   out << step.step << ',';
-  put_number(out, step.t);
+  detail::put_number(out, step.t);
   put_pose(out, step.world_T_base);
   for (Eigen::Index i = 0; i < step.u.size(); ++i) {
     out << ',';
-    put_number(out, step.u[i]);
+    detail::put_number(out, step.u[i]);
   }
   put_pose(out, step.world_T_ee);
   put_pose(out, step.world_T_goal);
   for (double x : {step.position_error, step.rotation_error, step.solve_time_us}) {
     out << ',';
-    put_number(out, x);
+    detail::put_number(out, x);
   }
   out << ',' << step.iterations << ',' << optim::to_string(step.status);
   out << ',' << format_active_bounds(step.active_bounds, &model) << ',' << format_state_excess(step.start_outside, &model)
@@ -343,6 +340,14 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
                                         model.name));
   }
   return out;
+}
+
+Result<std::vector<optim::StepResult>> read_trajectory_file(const std::string& file_path,
+                                                            const model::RobotModel& model) {
+  auto text = read_file(file_path, kMaxTextFileBytes);
+  if (!text.ok()) return std::move(text).error();
+  std::istringstream in(std::move(text).value());
+  return read_trajectory(in, model, file_path);
 }
 
 }  // namespace slithers::io

@@ -12,6 +12,7 @@
 
 #include "process.hpp"
 #include "slithers/convert/convert.hpp"
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/path/path.hpp"
@@ -246,7 +247,7 @@ TEST_F(CliTest, PlanOfAPathFile) {
   auto p = path::generate("horizontal_helix", {2.0, 0.1});
   ASSERT_TRUE(p.ok());
   std::ostringstream ss;
-  path::write_csv(ss, *p);
+  io::write_path(ss, *p);
   const std::string file = tmp_.file("helix.csv");
   write_file(file, ss.str());
   const std::string csv = tmp_.file("out.csv");
@@ -263,7 +264,7 @@ TEST_F(CliTest, APathFilesFirstStepLastsItsOwnSpacing) {
   auto p = path::generate("sine", {4.0, 0.2});
   ASSERT_TRUE(p.ok());
   std::ostringstream ss;
-  path::write_csv(ss, *p);
+  io::write_path(ss, *p);
   const std::string file = tmp_.file("sine_02.csv");
   write_file(file, ss.str());
   const auto plan_csv = [&](const std::vector<std::string>& extra, const std::string& out) {
@@ -366,7 +367,7 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
     auto p = path::generate(names[i], {2.0, 0.1});
     ASSERT_TRUE(p.ok());
     std::ostringstream ss;
-    path::write_csv(ss, *p);
+    io::write_path(ss, *p);
     write_file(in_dir + "/" + names[i] + ".csv", ss.str());
   }
   const std::string summary = tmp_.file("summary.csv");
@@ -396,7 +397,7 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
   path::Path far = *path::generate("sine", {3.0, 0.1});
   for (auto& tp : far) tp.pose.translation().z() += 5.0;
   std::ostringstream ss;
-  path::write_csv(ss, far);
+  io::write_path(ss, far);
   write_file(far_dir + "/far.csv", ss.str());
   const std::string far_summary = tmp_.file("far_summary.csv");
   const auto lenient = cli({"plan-batch", "--robot", "husky_ur5e", "--path-dir", far_dir, "--out-dir", far_out,

@@ -17,6 +17,7 @@
 
 #include "process.hpp"
 #include "slithers/client/client.hpp"
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 #include "slithers/core/path/path.hpp"
 #include "slithers_test.hpp"
@@ -182,7 +183,7 @@ TEST_F(ReplicaTest, PlanBatchSpreadsPathsAcrossReplicas) {
     auto p = path::generate(names[static_cast<std::size_t>(i % 3)], {2.0 + 0.1 * i, 0.1});
     ASSERT_TRUE(p.ok());
     std::ofstream out(in_dir + "/path" + std::to_string(i) + ".csv");
-    path::write_csv(out, *p);
+    io::write_path(out, *p);
   }
   const std::string summary = work.file("summary.csv");
   const auto r = run_cli({"--server", target_, "--lb-policy", "round_robin", "plan-batch", "--robot", "husky_ur5e",

@@ -3,6 +3,8 @@
 
 #include "slithers/core/path/path.hpp"
 
+#include "slithers/core/io/path_csv.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -40,7 +42,7 @@ std::string error_of(const Result<Path>& r) { return r.ok() ? "<ok>" : r.error()
 
 Result<Path> parse(const std::string& text, std::string_view source = "test.csv") {
   std::istringstream in(text);
-  return read_csv(in, source);
+  return io::read_path(in, source);
 }
 
 // ---- generators ----------------------------------------------------------------------------
@@ -180,7 +182,7 @@ TEST(PathCsv, NormalisesNearUnitQuaternion) {
 TEST(PathCsv, WriteThenReadRoundTrip) {
   const Path p = must_generate("vertical_helix");
   std::ostringstream out;
-  write_csv(out, p);
+  io::write_path(out, p);
   EXPECT_EQ(out.str().substr(0, 20), "t,x,y,z,qw,qx,qy,qz\n");
   const auto r = parse(out.str());
   ASSERT_TRUE(r.ok()) << error_of(r);
@@ -197,7 +199,7 @@ TEST(PathCsv, WritesQuaternionWithNonNegativeW) {
   Path p = {{0.0, SE3(lie::so3_exp(Vec3(0, 0, 3.0)), Vec3::Zero())},
             {1.0, SE3(lie::so3_exp(Vec3(0, -3.1, 0)), Vec3::Zero())}};
   std::ostringstream out;
-  write_csv(out, p);
+  io::write_path(out, p);
   std::istringstream in(out.str());
   std::string line;
   std::getline(in, line);
@@ -255,7 +257,7 @@ TEST(PathCsv, FileReaderNamesTheFile) {
     std::ofstream out(file);
     out << "t,x,y,z,qw,qx,qy,qz\n0,1,2,3,1,0,0,0\n0.1,1,2,3,1,0,0,x\n";
   }
-  const auto r = read_csv_file(file);
+  const auto r = io::read_path_file(file);
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(r.error().message, HasSubstr(file + ":3:"));
   EXPECT_THAT(r.error().message, HasSubstr("column 8 (qz)"));
@@ -263,12 +265,12 @@ TEST(PathCsv, FileReaderNamesTheFile) {
     std::ofstream out(file);
     out << "t,x,y,z,qw,qx,qy,qz\n0,1,2,3,1,0,0,0\n";
   }
-  const auto good = read_csv_file(file);
+  const auto good = io::read_path_file(file);
   ASSERT_TRUE(good.ok()) << error_of(good);
   EXPECT_EQ(good->size(), 1u);
   std::remove(file.c_str());
 
-  const auto missing = read_csv_file("/nonexistent/dir/path.csv");
+  const auto missing = io::read_path_file("/nonexistent/dir/path.csv");
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().code, Code::kNotFound);
   EXPECT_THAT(missing.error().message, HasSubstr("/nonexistent/dir/path.csv"));

@@ -1,6 +1,6 @@
 # Fuzzing of every parser of outside input (README.md here). One source per target, each defining
 # LLVMFuzzerTestOneInput:
-#   path_csv        path::read_csv on the raw bytes
+#   path_csv        io::read_path on the raw bytes
 #   trajectory_csv  io::read_trajectory (first byte: which built-in model)
 #   urdf            model::load_urdf (first bytes: import options)
 #   model_json      convert::model_from_json -> model_from_proto, validated and shared (needs the service)

@@ -1,30 +1,31 @@
 /// @file fuzz_path_csv.cpp
-/// Fuzz target: path::read_csv on the raw bytes (the `slithers plan --path FILE` input).
-/// On an accepted file also checks: the path passes path::validate, and write_csv + read_csv
+/// Fuzz target: io::read_path on the raw bytes (the `slithers plan --path FILE` input).
+/// On an accepted file also checks: the path passes path::validate, and write_path + read_path
 /// gives it back (times and positions bit for bit, rotations within 1e-12).
 
 #include <sstream>
 #include <string>
 
 #include "fuzz_target.hpp"
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/path/path.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace slithers;
   std::istringstream in{std::string(fuzz::as_text(data, size))};
-  auto path = path::read_csv(in, "fuzz.csv");
+  auto path = io::read_path(in, "fuzz.csv");
   if (!path) {
     SLITHERS_FUZZ_CHECK(!path.error().message.empty(), "an error without a message");
     return 0;
   }
   const auto valid = path::validate(*path);
-  SLITHERS_FUZZ_CHECK(valid.ok(), "read_csv accepted a path that validate rejects: " + valid.error().message);
+  SLITHERS_FUZZ_CHECK(valid.ok(), "read_path accepted a path that validate rejects: " + valid.error().message);
 
   std::ostringstream out;
-  path::write_csv(out, *path);
+  io::write_path(out, *path);
   std::istringstream again(out.str());
-  auto back = path::read_csv(again, "rewritten.csv");
-  SLITHERS_FUZZ_CHECK(back.ok(), "write_csv output not readable: " + back.error().message);
+  auto back = io::read_path(again, "rewritten.csv");
+  SLITHERS_FUZZ_CHECK(back.ok(), "write_path output not readable: " + back.error().message);
   SLITHERS_FUZZ_CHECK(back->size() == path->size(), "write/read changed the number of poses");
   for (std::size_t i = 0; i < path->size(); ++i) {
     const auto& a = (*path)[i];

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "slithers/core/io/path_csv.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
@@ -53,7 +54,7 @@ path::Path short_path(const std::string& generator, double duration = 1.0) {
 void path_seeds() {
   for (const auto& g : path::generator_names()) {
     std::ostringstream out;
-    path::write_csv(out, short_path(g, 2.0));
+    io::write_path(out, short_path(g, 2.0));
     write("path_csv", g + ".csv", out.str());
   }
 }

@@ -7,7 +7,6 @@
 // trajectory CSV written earlier for the robot. Used by docs/make-screenshots.sh.
 
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -117,9 +116,7 @@ int main(int argc, char** argv) {
     settings.path = path_name;
     settings.source = "planner (slithers-report-demo)";
   } else {
-    std::ifstream in(csv);
-    if (!in) return fail(Error{Code::kNotFound, "--csv: cannot open '" + csv + "'"});
-    auto read = io::read_trajectory(in, *model, csv);
+    auto read = io::read_trajectory_file(csv, *model);
     if (!read) return fail(read.error());
     steps = std::move(read).value();
     settings.path = csv;

@@ -37,5 +37,8 @@ std::string format_state_excess(const std::vector<optim::StateExcess>& excess, c
 /// Errors name the line and column.
 Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const model::RobotModel& model,
                                                        std::string_view source_name = "<input>");
+/// read_trajectory on the file `file_path` (io::read_file: NOT_FOUND for a missing file).
+Result<std::vector<optim::StepResult>> read_trajectory_file(const std::string& file_path,
+                                                            const model::RobotModel& model);
 
 }  // namespace slithers::io

@@ -1,9 +1,8 @@
 #pragma once
 /// @file path.hpp
 /// End-effector paths: timed poses in the world frame. The paper's three generators (PAPER.md
-/// "Paths") and a CSV reader.
+/// "Paths"). The path CSV is in io/path_csv.hpp.
 
-#include <iosfwd>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -55,15 +54,6 @@ std::vector<std::string> generator_names();
 /// "a", "b".
 Result<Path> generate(std::string_view name, const GeneratorParams& params,
                       std::size_t max_samples = 10'000'000);
-
-/// Reads `t,x,y,z,qw,qx,qy,qz` with a header row (blank lines and lines starting with '#' are
-/// skipped). Errors name the source and the line: non-finite values, wrong column count,
-/// non-increasing t, a quaternion whose norm is off by more than 1e-3 (near-unit ones are
-/// normalised), an empty file.
-Result<Path> read_csv(std::istream& in, std::string_view source_name = "<input>");
-Result<Path> read_csv_file(const std::string& file_path);
-/// Writes the same format (17 significant digits).
-void write_csv(std::ostream& out, const Path& path);
 
 /// Checks a path built elsewhere (e.g. from an API request): non-empty, finite, strictly
 /// increasing t, orthonormal rotations. Error::field is the pose's place, e.g. "[3].t" (none for
