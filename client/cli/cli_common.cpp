@@ -4,15 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
+
+#include "slithers/core/io/file.hpp"
 
 namespace slithers::cli {
 
@@ -94,45 +90,9 @@ int usage_error(const Error& error) {
   return kExitUsage;
 }
 
-Result<std::string> read_text_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    return Error{Code::kNotFound, fmt::format("{}: no such file", path)};
-  if (std::filesystem::is_directory(path, ec))
-    return invalid_argument(fmt::format("{}: is a directory, expected a file", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return invalid_argument(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return invalid_argument(fmt::format("{}: read error", path));
-  return ss.str();
-}
+Result<std::string> read_text_file(const std::string& path) { return io::read_file(path, io::kMaxTextFileBytes); }
 
-Status write_text_file(const std::string& path, std::string_view text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / (".tmp." + target.filename().string() + "." +
-                                               std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      return Error{Code::kInternal, fmt::format("{}: cannot write: {}", path, std::strerror(errno))};
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      return Error{Code::kInternal, fmt::format("{}: write error: {}", path, std::strerror(errno))};
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    return Error{Code::kInternal, fmt::format("{}: cannot rename into place: {}", path, ec.message())};
-  }
-  return Status::Ok();
-}
+Status write_text_file(const std::string& path, std::string_view text) { return io::write_file_atomic(path, text); }
 
 namespace {
 

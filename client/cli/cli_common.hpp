@@ -44,9 +44,10 @@ int usage_error(const Error& error);
 /// Exit code of a status code, per the table above.
 int exit_code_for(Code code);
 
-/// Reads a whole file; NOT_FOUND / INVALID_ARGUMENT with the path in the message.
+/// Reads a whole file (io::read_file, capped at io::kMaxTextFileBytes); NOT_FOUND /
+/// INVALID_ARGUMENT with the path in the message.
 Result<std::string> read_text_file(const std::string& path);
-/// Writes a file atomically (temporary file in the same directory, then rename).
+/// Writes a file atomically (io::write_file_atomic); INTERNAL with the path in the message.
 Status write_text_file(const std::string& path, std::string_view text);
 
 // List-valued flags: the one place that parses them. Only syntax and counts are checked here

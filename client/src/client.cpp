@@ -5,10 +5,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -16,6 +13,7 @@
 #include "slithers/convert/convert.hpp"
 #include "slithers/convert/protocol.hpp"
 #include "slithers/convert/status.hpp"
+#include "slithers/core/io/file.hpp"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "slithers/v1/planner.grpc.pb.h"
 
@@ -61,11 +59,9 @@ Status set_robot(Msg& msg, const std::string& robot, const std::optional<model::
 
 /// Reads a PEM file for the channel credentials; INVALID_ARGUMENT naming the option and the path.
 Result<std::string> read_pem(const std::string& path, std::string_view option, std::string_view begin_marker) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return invalid_argument(fmt::format("{}: cannot read '{}': {}", option, path, std::strerror(errno)));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return invalid_argument(fmt::format("{}: cannot read '{}': read error", option, path));
-  if (text.find(begin_marker) == std::string::npos)
+  auto text = io::read_file(path, io::kMaxTextFileBytes);
+  if (!text) return invalid_argument(fmt::format("{}: {}", option, text.error().message));
+  if (text->find(begin_marker) == std::string::npos)
     return invalid_argument(fmt::format("{}: '{}' is not PEM (no \"{}\" line)", option, path, begin_marker));
   return text;
 }

@@ -10,10 +10,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "slithers/convert/convert.hpp"
+#include "slithers/core/io/file.hpp"
 
 namespace slithers::server {
 
@@ -31,16 +30,18 @@ constexpr const char* kTempMarker = ".tmp.";
 constexpr std::size_t kMaxNameLength = 64;
 static_assert(kMaxNameLength == convert::kMaxModelNameLength);
 
+/// The code of an I/O failure of the repository with errno `err`.
+Code io_code(int err) {
+  if (err == ENOSPC || err == EDQUOT) return Code::kResourceExhausted;
+  // Read-only, inaccessible or vanished directory: the server is fine, its repository is not.
+  if (err == EROFS || err == EACCES || err == EPERM || err == ENOENT || err == ENOTDIR) return Code::kFailedPrecondition;
+  return Code::kInternal;
+}
+
 /// An I/O failure of the repository in `dir`. The message names the directory first, then what
 /// failed and the system's reason.
 Error io_error(int err, const std::string& dir, const std::string& what) {
-  Code code = Code::kInternal;
-  if (err == ENOSPC || err == EDQUOT) code = Code::kResourceExhausted;
-  // Read-only, inaccessible or vanished directory: the server is fine, its repository is not.
-  if (err == EROFS || err == EACCES || err == EPERM || err == ENOENT || err == ENOTDIR) {
-    code = Code::kFailedPrecondition;
-  }
-  return Error{code, fmt::format("model repository '{}': {}: {}", dir, what, std::strerror(err))};
+  return Error{io_code(err), fmt::format("model repository '{}': {}: {}", dir, what, std::strerror(err))};
 }
 
 Status fsync_dir(const std::string& dir) {
@@ -73,55 +74,21 @@ Status make_dirs(const std::string& dir) {
   return Status::Ok();
 }
 
-/// Writes `data` to dir/name atomically: temp file in the same directory, fsync, rename, fsync dir.
+/// Writes `data` to dir/name atomically (io::write_file_atomic: temp file in the same directory,
+/// fsync, rename, fsync dir), with the mode kFileMode.
 Status write_atomically(const std::string& dir, const std::string& name, const std::string& data) {
-  std::string tmpl = fmt::format("{}/.{}{}XXXXXX", dir, name, kTempMarker);
-  const int fd = ::mkostemp(tmpl.data(), O_CLOEXEC);
-  if (fd < 0) return io_error(errno, dir, fmt::format("create a temporary file for '{}'", name));
-  const auto fail = [&](int err, const std::string& what) {
-    ::close(fd);
-    ::unlink(tmpl.c_str());
-    return io_error(err, dir, what);
-  };
-  if (::fchmod(fd, kFileMode) != 0) return fail(errno, fmt::format("chmod '{}'", tmpl));
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return fail(errno, fmt::format("write '{}'", tmpl));
-    }
-    done += static_cast<std::size_t>(n);
+  if (auto s = io::write_file_atomic(fmt::format("{}/{}", dir, name), data, {.mode = kFileMode}); !s) {
+    const Code code = io_code(errno);
+    return Error{code, fmt::format("model repository '{}': {}", dir, s.error().message)};
   }
-  if (::fsync(fd) != 0) return fail(errno, fmt::format("fsync '{}'", tmpl));
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmpl.c_str());
-    return io_error(err, dir, fmt::format("close '{}'", tmpl));
-  }
-  const std::string target = fmt::format("{}/{}", dir, name);
-  if (::rename(tmpl.c_str(), target.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmpl.c_str());
-    return io_error(err, dir, fmt::format("rename '{}' to '{}'", tmpl, target));
-  }
-  return fsync_dir(dir);
-}
-
-Result<std::string> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{Code::kNotFound, fmt::format("cannot open '{}'", path)};
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return Error{Code::kInternal, fmt::format("cannot read '{}'", path)};
-  return s.str();
+  return Status::Ok();
 }
 
 bool ends_with(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-/// A temporary file of write_atomically: ".<name>.json.tmp.XXXXXX". mkstemp's suffix has no '.',
+/// A temporary file of write_atomically: ".<name>.json.tmp.XXXXXX". The suffix has no '.',
 /// so a temporary file never ends in ".json" (and a model file named ".x.tmp.y.json" is no temp).
 bool is_temp_file(const std::string& f) {
   return f.front() == '.' && f.find(kTempMarker) != std::string::npos && !ends_with(f, ".json");
@@ -207,7 +174,7 @@ Status ModelRepository::load() {
       spdlog::error("model repository: skipping '{}': {}", p, why);
       skipped_.push_back(p);
     };
-    auto text = read_file(p);
+    auto text = io::read_file(p, io::kMaxTextFileBytes);
     if (!text) {
       skip(text.error().message);
       continue;

@@ -9,10 +9,8 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-#include <sstream>
+
+#include "slithers/core/io/file.hpp"
 
 #include "slithers/convert/protocol.hpp"
 
@@ -22,22 +20,11 @@ namespace {
 // ----- files -----
 
 /// Reads a whole regular file of at most kMaxSecurityFileBytes; messages name `flag` and the path.
+/// Every failure, a missing file too, is INVALID_ARGUMENT: a bad flag value.
 Result<std::string> read_file(const std::string& path, std::string_view flag) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    return invalid_argument(fmt::format("{}: cannot read '{}': {}", flag, path, std::strerror(errno)));
-  }
-  if (!S_ISREG(st.st_mode)) return invalid_argument(fmt::format("{}: '{}' is not a regular file", flag, path));
-  if (static_cast<std::size_t>(st.st_size) > kMaxSecurityFileBytes) {
-    return invalid_argument(fmt::format("{}: '{}' is {} bytes, at most {} expected", flag, path, st.st_size,
-                                        kMaxSecurityFileBytes));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return invalid_argument(fmt::format("{}: cannot read '{}': {}", flag, path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return invalid_argument(fmt::format("{}: cannot read '{}': read error", flag, path));
-  return ss.str();
+  auto text = io::read_file(path, kMaxSecurityFileBytes);
+  if (!text) return invalid_argument(fmt::format("{}: {}", flag, text.error().message));
+  return text;
 }
 
 // ----- PEM checks (OpenSSL, which gRPC links anyway) -----

@@ -12,10 +12,11 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "slithers/core/io/file.hpp"
 #include "slithers/core/io/trajectory_csv.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
@@ -156,11 +157,11 @@ int main(int argc, char** argv) {
       r.mean_iterations = r.m.mean_iterations;
       if (!csv_dir.empty()) {
         const std::string file = fmt::format("{}/{}_{}.csv", csv_dir, robot, path_name);
-        std::ofstream out(file);
+        std::ostringstream out;
         io::write_trajectory_header(out, **model);
         for (const auto& s : *steps) io::write_trajectory_row(out, s, **model);
-        if (!out) {
-          fmt::print(stderr, "error: cannot write {}\n", file);
+        if (Status st = io::write_file_atomic(file, out.str()); !st) {
+          fmt::print(stderr, "error: {}\n", st.error().message);
           return 1;
         }
       }

@@ -4,12 +4,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <ostream>
 #include <sstream>
 
+#include "slithers/core/io/file.hpp"
 #include "slithers/report/svg.hpp"
 
 namespace slithers::report {
@@ -583,29 +582,10 @@ Status write_html_file(const std::string& path, const model::RobotModel& model,
   if (path.empty()) return invalid_argument("report path: expected a file name, got an empty string");
   Result<std::string> html = render_html(model, steps, metrics, settings);
   if (!html.ok()) return html.error();
-  const std::string tmp = path + ".tmp";
-  const auto os_error = [&](const std::string& what, const std::string& file) -> Error {
+  if (Status st = io::write_file_atomic(path, *html); !st) {
     const int e = errno;
     const Code code = e == ENOENT ? Code::kNotFound : (e == EACCES || e == EPERM) ? Code::kPermissionDenied : Code::kInternal;
-    return Error{code, "report path '" + file + "': " + what + ": " + std::strerror(e)};
-  };
-  {
-    errno = 0;
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) return os_error("cannot open for writing", tmp);
-    file << *html;
-    file.flush();
-    if (!file) {
-      const Error err = os_error("write failed", tmp);
-      std::remove(tmp.c_str());
-      return err;
-    }
-  }
-  errno = 0;
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const Error err = os_error("cannot rename the temporary file into place", path);
-    std::remove(tmp.c_str());
-    return err;
+    return Error{code, "report path: " + st.error().message};
   }
   return Status::Ok();
 }

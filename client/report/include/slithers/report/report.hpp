@@ -63,8 +63,8 @@ Status write_html(std::ostream& out, const model::RobotModel& model,
                   const std::vector<optim::StepResult>& steps, const metrics::Metrics& metrics,
                   const ReportSettings& settings);
 
-/// As write_html, to a file: rendered first, then written to `path` + ".tmp" and renamed, so the
-/// file is written whole or not at all. When it cannot be written: NOT_FOUND (no such directory),
+/// As write_html, to a file: rendered first, then written atomically (io::write_file_atomic), so
+/// the file is written whole or not at all. When it cannot be written: NOT_FOUND (no such directory),
 /// PERMISSION_DENIED, or INTERNAL, each naming the path and the OS error.
 Status write_html_file(const std::string& path, const model::RobotModel& model,
                        const std::vector<optim::StepResult>& steps, const metrics::Metrics& metrics,
