@@ -29,12 +29,6 @@ std::string_view to_string(JointType type) noexcept {
   return type == JointType::kRevolute ? "revolute" : "prismatic";
 }
 
-Result<JointType> parse_joint_type(std::string_view text) {
-  if (text == "revolute") return JointType::kRevolute;
-  if (text == "prismatic") return JointType::kPrismatic;
-  return invalid_argument(fmt::format("joint type: expected revolute or prismatic, got '{}'", text));
-}
-
 int base_variable_count(BaseKind kind) noexcept {
   switch (kind) {
     case BaseKind::kFixed: return 0;

@@ -30,7 +30,6 @@ enum class JointType { kRevolute, kPrismatic };
 std::string_view to_string(BaseKind kind) noexcept;
 Result<BaseKind> parse_base_kind(std::string_view text);  ///< "fixed", "differential_drive", "holonomic"
 std::string_view to_string(JointType type) noexcept;
-Result<JointType> parse_joint_type(std::string_view text);  ///< "revolute", "prismatic"
 
 /// Number of base variables of a kind (0, 2, 3).
 int base_variable_count(BaseKind kind) noexcept;
