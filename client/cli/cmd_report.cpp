@@ -23,7 +23,7 @@ struct ReportFlags {
   std::string csv, robot, model_file, output, path_label;
   std::string start_u;  ///< the plan's start state (as `plan --start-u`), for the first step's bounds
   double dt = std::numeric_limits<double>::quiet_NaN();
-  double steady_start = 2.0;
+  double steady_start = metrics::kDefaultSteadyStart;
 };
 
 int write_report(const Context& ctx, const ReportFlags& rf) {

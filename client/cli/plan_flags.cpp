@@ -30,8 +30,10 @@ bool interrupted() { return g_interrupted != 0; }
 void add_planner_flags(CLI::App& cmd, PlanFlags& f) {
   cmd.add_option("--robot", f.robot, "Hosted robot to plan for (see `slithers robots`)")->required();
   cmd.add_option("--dt", f.dt,
-                 "Step duration (s): the sampling of a generated path (default 0.1), or the first step of a path "
-                 "file (default: the file's own spacing t1 - t0; later steps always follow the file's times)")
+                 fmt::format("Step duration (s): the sampling of a generated path (default {}), or the first step of "
+                             "a path file (default: the file's own spacing t1 - t0; later steps always follow the "
+                             "file's times)",
+                             path::kDefaultStepDuration))
       ->check(CLI::PositiveNumber);
   cmd.add_option("--lambda-e", f.lambda_e, "Pose-error weights: 1 or 6 values [rx,ry,rz,x,y,z] (default 25)");
   cmd.add_option("--lambda-v", f.lambda_v, "Motion weights: 1 value or one per variable (default: core's)");

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/core/result.hpp"
@@ -35,7 +36,7 @@ struct PlanFlags {
   std::string algorithm{optim::to_string(optim::PlannerOptions{}.algorithm)};
   double tolerance = optim::PlannerOptions{}.tolerance;
   int max_iterations = optim::PlannerOptions{}.max_iterations;
-  double steady_start = 2.0;
+  double steady_start = metrics::kDefaultSteadyStart;
   unsigned steps_per_message = 16;
   bool quiet = false;
 };

@@ -30,7 +30,7 @@ struct StepProblem {
   lie::Vec6 log_goal;     ///< Log(goal), for the paper's error model
   ErrorModel error_model = ErrorModel::kGeodesic;
   lie::Vec6 weights;      ///< W = diag(lambda_e)
-  double dt = 0.1;
+  double dt = path::kDefaultStepDuration;
   VecN hdiag, ref;        ///< f's curvature and centre
   /// Headroom: beyond [soft_lower, soft_upper] a variable pays 1/2 kappa (excess)^2 more, so
   /// that a saturating base velocity is relieved by the other variables (e.g. by turning a

@@ -95,7 +95,7 @@ std::string cell(double v) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Reproduces the paper's Table I (six cases) with the SLITHERS core planner"};
-  double dt = 0.1;
+  double dt = path::kDefaultStepDuration;  // Table I's
   std::string csv_dir, algorithm = "newton", error_model = "geodesic";
   bool paper_weights = false, check = false;
   app.add_option("--dt", dt, "step duration in s (Table I was computed at 0.1; the text says 0.2)")
@@ -106,8 +106,9 @@ int main(int argc, char** argv) {
   app.add_flag("--paper-weights", paper_weights,
                "use the text's literal weights as motion weights, no posture term, lambda_j = 0.001");
   app.add_flag("--check", check,
-               "exit 1 unless every case meets the targets: steady (t >= 2 s) error <= 1 um / 1 urad, "
-               "steady jerk <= 5, no bound violations, NH RMSE <= the reference's");
+               fmt::format("exit 1 unless every case meets the targets: steady (t >= {} s) error <= 1 um / 1 urad, "
+                           "steady jerk <= 5, no bound violations, NH RMSE <= the reference's",
+                           metrics::kDefaultSteadyStart));
   CLI11_PARSE(app, argc, argv);
 
   auto alg = optim::parse_algorithm(algorithm);
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "error: {}\n", steps.error().message);
         return 1;
       }
-      CaseResult r{robot, path_name, metrics::compute(**model, *steps, start, 2.0), 0.0};
+      CaseResult r{robot, path_name, metrics::compute(**model, *steps, start, metrics::kDefaultSteadyStart), 0.0};
       r.mean_iterations = r.m.mean_iterations;
       if (!csv_dir.empty()) {
         const std::string file = fmt::format("{}/{}_{}.csv", csv_dir, robot, path_name);

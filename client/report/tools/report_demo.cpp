@@ -54,7 +54,7 @@ int fail(const Error& e) {
 int main(int argc, char** argv) {
   std::string robot = "husky_ur5e", path_name = "vertical_helix", csv, output, title;
   std::vector<std::string> sections;
-  double dt = 0.1, duration = 20.0;
+  double dt = path::kDefaultStepDuration, duration = 20.0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto value = [&](std::string& into) {

@@ -122,7 +122,8 @@ struct PlanRequest {
   optim::PlannerOptions options;
   /// Start state; unset = at rest at the world origin (optim::zero_state).
   std::optional<optim::State> start;
-  /// Start (s) of the summary's steady-state window; unset = the server's default (2 s).
+  /// Start (s) of the summary's steady-state window; unset = the server's default
+  /// (metrics::kDefaultSteadyStart, 2 s).
   std::optional<double> steady_start;
   /// Up to this many already-solved steps may share one response message (throughput; the
   /// server never holds steps back to fill one). 0 or 1 = one step per message; the server caps

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "slithers/core/lie/se3.hpp"
+#include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/core/path/path.hpp"
@@ -33,7 +34,7 @@ struct PlanJob {
   optim::ResolvedOptions options;
   path::Path path;
   optim::State start;
-  double steady_start = 2.0;
+  double steady_start = metrics::kDefaultSteadyStart;
   std::uint32_t batch = 1;
   std::string robot;  ///< label for logs: the hosted name or "<name> (inline)"
   std::string request_id;

@@ -9,8 +9,8 @@
 ///      base (velocities u):    vel = u,    acc = Du/h,      jerk = D^2 u/h^2
 ///    where D is the backward difference; the first differences start at the first solved step
 ///    (the start state is not a sample). Maxima are of absolute values.
-/// Steady state: the same over steps with t >= steady_start (default 2 s, after the transient);
-/// a steady-state derivative uses samples before steady_start as its history.
+/// Steady state: the same over steps with t >= steady_start (default kDefaultSteadyStart = 2 s,
+/// after the transient); a steady-state derivative uses samples before steady_start as its history.
 
 #include <memory>
 #include <string>
@@ -20,6 +20,10 @@
 #include "slithers/core/optim/step.hpp"
 
 namespace slithers::metrics {
+
+/// Start (s) of the steady-state window where nothing else sets one: the paper's transient is
+/// over by t = 2 s.
+inline constexpr double kDefaultSteadyStart = 2.0;
 
 struct VariableStats {
   std::string name;
@@ -40,7 +44,7 @@ struct Window {
 struct Metrics {
   Window whole;
   Window steady;              ///< t >= steady_start
-  double steady_start = 2.0;  ///< s
+  double steady_start = kDefaultSteadyStart;  ///< s
   double mean_solve_us = 0.0;
   double median_solve_us = 0.0;
   double p99_solve_us = 0.0;
@@ -63,13 +67,13 @@ struct Metrics {
 
 /// Metrics of a solved trajectory. `start` is the state before step 0 (for bound checks).
 Metrics compute(const model::RobotModel& model, const std::vector<optim::StepResult>& steps,
-                const optim::State& start, double steady_start = 2.0);
+                const optim::State& start, double steady_start = kDefaultSteadyStart);
 
 /// Incremental form for streams: add steps one at a time, read the metrics at the end, without
 /// keeping the whole trajectory (keeps the last 3 samples and the solve times).
 class Accumulator {
  public:
-  Accumulator(const model::RobotModel& model, const optim::State& start, double steady_start = 2.0);
+  Accumulator(const model::RobotModel& model, const optim::State& start, double steady_start = kDefaultSteadyStart);
   void add(const optim::StepResult& step);
   Metrics result() const;
 

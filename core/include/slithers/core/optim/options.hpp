@@ -8,6 +8,7 @@
 
 #include "slithers/core/lie/se3.hpp"
 #include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/path/path.hpp"
 #include "slithers/core/result.hpp"
 
 namespace slithers::optim {
@@ -40,7 +41,7 @@ struct PlannerOptions {
   /// Duration of a step (s): the base integrates its velocities over it. For an explicit path it
   /// is the duration of the first step (from the start state to the first goal); later steps
   /// use the difference of the path's times.
-  double dt = 0.1;
+  double dt = path::kDefaultStepDuration;
   /// Weights of the pose error [rx, ry, rz, x, y, z] (1/rad, 1/m). Paper: 25.
   lie::Vec6 lambda_e = lie::Vec6::Constant(25.0);
   /// Motion weights per variable (penalise u - u_{k-1}); empty = defaults (see resolve()).

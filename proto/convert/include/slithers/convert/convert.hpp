@@ -105,7 +105,7 @@ Result<optim::State> state_from_proto(const v1::State& state, const model::Robot
                                       std::string_view field);
 
 /// The dt a PathSpec implies when options.dt is unset: a generator's dt if set; an explicit
-/// path's own spacing t[1] - t[0]; else 0.1 s.
+/// path's own spacing t[1] - t[0]; else path::kDefaultStepDuration (0.1 s).
 double default_dt(const v1::PathSpec& path);
 
 /// Builds the path: explicit poses (validated: non-empty, finite, unit quaternions, strictly
