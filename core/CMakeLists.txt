@@ -1,7 +1,19 @@
 # slithers_core: Lie groups, robot models, kinematics, the per-step planner, paths, metrics.
 # Knows nothing of the network: no gRPC, no Protobuf (CI greps for them).
-file(GLOB SLITHERS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(slithers_core ${SLITHERS_CORE_SOURCES})
+add_library(slithers_core
+  src/kinematics.cpp
+  src/metrics.cpp
+  src/model.cpp
+  src/newton_solver.cpp
+  src/nlopt_solver.cpp
+  src/options.cpp
+  src/path.cpp
+  src/planner.cpp
+  src/result.cpp
+  src/sl2qp_solver.cpp
+  src/step.cpp
+  src/trajectory_csv.cpp
+  src/urdf.cpp)
 add_library(slithers::core ALIAS slithers_core)
 target_include_directories(slithers_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::NLOPT spdlog::spdlog)
