@@ -1,5 +1,7 @@
 # slithers_core: Lie groups, robot models, kinematics, the per-step planner, paths, metrics.
 # Knows nothing of the network: no gRPC, no Protobuf (CI greps for them).
+find_package(fmt REQUIRED)
+
 add_library(slithers_core
   src/kinematics.cpp
   src/metrics.cpp
@@ -16,7 +18,7 @@ add_library(slithers_core
   src/urdf.cpp)
 add_library(slithers::core ALIAS slithers_core)
 target_include_directories(slithers_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slithers_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::NLOPT spdlog::spdlog)
+target_link_libraries(slithers_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::NLOPT fmt::fmt)
 set_target_properties(slithers_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 slithers_enable_warnings(slithers_core)
 
