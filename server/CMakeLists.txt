@@ -12,7 +12,8 @@
 #   server.cpp            start-up: builder, limits, interceptors, Server's lifecycle
 find_package(gRPC CONFIG REQUIRED)
 find_package(fmt REQUIRED)
-find_package(CLI11 CONFIG QUIET)
+# The command line of config.cpp.
+find_package(CLI11 CONFIG REQUIRED)
 # TLS file checks in security.cpp (libssl-dev, a dependency of libgrpc-dev).
 find_package(OpenSSL REQUIRED)
 
@@ -31,10 +32,7 @@ add_library(slithers::server ALIAS slithers_server_lib)
 target_include_directories(slithers_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_server_lib
   PUBLIC slithers_core slithers_convert slithers_proto gRPC::grpc++
-  PRIVATE gRPC::grpc++_reflection fmt::fmt spdlog::spdlog OpenSSL::SSL OpenSSL::Crypto)
-if(TARGET CLI11::CLI11)
-  target_link_libraries(slithers_server_lib PRIVATE CLI11::CLI11)
-endif()
+  PRIVATE gRPC::grpc++_reflection fmt::fmt spdlog::spdlog OpenSSL::SSL OpenSSL::Crypto CLI11::CLI11)
 slithers_enable_warnings(slithers_server_lib)
 
 add_executable(slithers-server src/main.cpp)
