@@ -10,7 +10,7 @@
 #   report/         slithers_report: the self-contained HTML report of a plan.
 #   python/         the Python package `slithers` (not built by CMake; tests/python).
 
-# The HTML report module (slithers_report; owned separately).
+# The HTML report module.
 add_subdirectory(report)
 
 find_package(fmt REQUIRED)

@@ -46,6 +46,4 @@ set_target_properties(slithers_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The .proto files, for tools that want them (e.g. grpcurl -import-path).
 set(SLITHERS_PROTO_DIR ${SLITHERS_PROTO_ROOT} CACHE INTERNAL "Directory of the .proto files")
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/convert/CMakeLists.txt)
-  add_subdirectory(convert)
-endif()
+add_subdirectory(convert)
