@@ -7,12 +7,10 @@ target_include_directories(slithers_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 target_compile_definitions(slithers_test_support INTERFACE
   SLITHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-file(GLOB SLITHERS_TEST_DIRS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
-     CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir IN LISTS SLITHERS_TEST_DIRS)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+# security after client (it links client's test support). data/, golden/ and support/ hold
+# files, not targets.
+foreach(dir bench bench_service client convert core deploy fault fuzz integration load python report security urdf)
+  add_subdirectory(${dir})
 endforeach()
 
 # The repository is self-contained: nothing refers to a path outside the checkout.
