@@ -18,11 +18,7 @@ option(SLITHERS_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang 
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SlithersWarnings)
-
-if(SLITHERS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+include(SlithersSanitizers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -43,3 +39,6 @@ if(SLITHERS_BUILD_TESTS)
 elseif(SLITHERS_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+
+# Last, once every target exists: SLITHERS_SANITIZE instruments the project's targets.
+slithers_apply_sanitizers()

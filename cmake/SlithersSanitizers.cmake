@@ -1,0 +1,38 @@
+# Sanitizer builds (preset asan), per target instead of a global add_compile_options:
+#   SLITHERS_SANITIZE  ASan + UBSan, no recovery from UB
+# slithers_apply_sanitizers(), called once at the end of the top-level CMakeLists.txt, instruments
+# every target this project builds (libraries, executables, tests), including the generated
+# slithers_proto. What the project does not build is not instrumented: Debian's gRPC, Protobuf,
+# Abseil, GoogleTest, NLopt and the C++ runtime. The libFuzzer build (tests/fuzz) chooses its own
+# instrumentation.
+
+# The targets defined in dir and, recursively, in its subdirectories.
+function(_slithers_targets_below dir out)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub IN LISTS subdirs)
+    _slithers_targets_below(${sub} sub_targets)
+    list(APPEND targets ${sub_targets})
+  endforeach()
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+function(slithers_apply_sanitizers)
+  if(SLITHERS_SANITIZE)
+    set(compile_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    set(link_flags -fsanitize=address,undefined)
+  else()
+    return()
+  endif()
+  _slithers_targets_below(${PROJECT_SOURCE_DIR} targets)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    if(type MATCHES "^(STATIC|OBJECT)_LIBRARY$")
+      target_compile_options(${target} PRIVATE ${compile_flags})
+    elseif(type MATCHES "^(EXECUTABLE|SHARED_LIBRARY|MODULE_LIBRARY)$")
+      target_compile_options(${target} PRIVATE ${compile_flags})
+      target_link_options(${target} PRIVATE ${link_flags})
+    endif()
+    # INTERFACE libraries and custom targets compile nothing.
+  endforeach()
+endfunction()
