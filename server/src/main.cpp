@@ -1,30 +1,14 @@
 // slithers-server: flags/env -> Server; SIGTERM/SIGINT -> graceful shutdown, exit 0; a fatal
 // signal -> its name and a backtrace on stderr, then death by that signal.
+#include <pthread.h>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <csignal>
 #include <cstdio>
 
 #include "slithers/server/config.hpp"
 #include "slithers/server/logging.hpp"
 #include "slithers/server/server.hpp"
-
-namespace {
-
-// Self-pipe: the handler may run on any thread (gRPC starts threads before main), and writing a
-// byte is async-signal-safe; main blocks on the read end.
-int g_signal_pipe[2] = {-1, -1};
-
-extern "C" void on_stop_signal(int sig) {
-  const unsigned char b = static_cast<unsigned char>(sig);
-  const int saved = errno;
-  (void)!::write(g_signal_pipe[1], &b, 1);
-  errno = saved;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   slithers::server::install_crash_handler();
@@ -33,16 +17,16 @@ int main(int argc, char** argv) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
     return parsed.exit_code;
   }
-  if (::pipe(g_signal_pipe) != 0) {
-    std::perror("pipe");
-    return 1;
-  }
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+  // SIGTERM and SIGINT are blocked before gRPC starts its threads, which inherit the mask, and
+  // this thread takes them with sigwait: no handler, nothing to make async-signal-safe. (A
+  // handler writing a self-pipe ran on whichever thread the kernel picked; under ThreadSanitizer,
+  // which runs a handler only when its thread next leaves an intercepted call, the signal stayed
+  // unhandled: the SA_RESTART read of the pipe never returned and SIGTERM did not stop the server.)
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
   if (auto s = slithers::server::configure_logging(parsed.config.log_format); !s) {
@@ -58,9 +42,8 @@ int main(int argc, char** argv) {
   std::printf("listening on port %d\n", (*server)->port());
   std::fflush(stdout);
 
-  unsigned char sig = 0;
-  while (::read(g_signal_pipe[0], &sig, 1) < 0 && errno == EINTR) {
-  }
+  int sig = 0;
+  sigwait(&stop_signals, &sig);
   spdlog::info("received {}, shutting down (grace {} s)", sig == SIGTERM ? "SIGTERM" : "SIGINT",
                parsed.config.grace_seconds);
   (*server)->shutdown();
