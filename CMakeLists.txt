@@ -14,6 +14,7 @@ option(SLITHERS_BUILD_TESTS "Build the tests" ON)
 option(SLITHERS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(SLITHERS_BUILD_SERVICE "Build proto, server and client (needs gRPC)" ON)
 option(SLITHERS_SANITIZE "Build with ASan + UBSan" OFF)
+option(SLITHERS_TSAN "Build with ThreadSanitizer (preset tsan)" OFF)
 option(SLITHERS_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; preset fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -40,5 +41,5 @@ elseif(SLITHERS_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Last, once every target exists: SLITHERS_SANITIZE instruments the project's targets.
+# Last, once every target exists: SLITHERS_SANITIZE / SLITHERS_TSAN instrument the project's targets.
 slithers_apply_sanitizers()

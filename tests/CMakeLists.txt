@@ -7,8 +7,8 @@ target_include_directories(slithers_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 target_compile_definitions(slithers_test_support INTERFACE
   SLITHERS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# security after client (it links client's test support). data/, golden/ and support/ hold
-# files, not targets.
+# security after client (it links client's test support). data/, golden/, support/ and tsan/
+# hold files, not targets.
 foreach(dir bench bench_service client convert core deploy fault fuzz integration load python report security urdf)
   add_subdirectory(${dir})
 endforeach()

@@ -19,4 +19,4 @@ target_link_libraries(service_integration_tests PRIVATE
 target_compile_definitions(service_integration_tests PRIVATE SLITHERS_SERVER_BINARY="$<TARGET_FILE:slithers-server>")
 add_dependencies(service_integration_tests slithers-server)
 slithers_enable_warnings(service_integration_tests)
-gtest_discover_tests(service_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(service_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS integration)
