@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <utility>
 
@@ -100,7 +101,13 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   void on_tick(std::chrono::system_clock::time_point now) override {
     check_timeouts();
     if (now < deadline_ || expired_.exchange(true)) return;
-    spdlog::info("Track peer={} id={}: {}; cancelling the session", peer_, log_safe(request_id_), deadline_message());
+    std::string id, message;
+    {
+      std::lock_guard l(watched_mu_);
+      id = log_safe(request_id_);
+      message = deadline_message();
+    }
+    spdlog::info("Track peer={} id={}: {}; cancelling the session", peer_, id, message);
     ctx_->TryCancel();
   }
 
@@ -139,7 +146,10 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     auto setup = prepare_track(*shared_.repo, start);
     if (!setup) return std::move(setup).error();
     robot_ = setup->robot;
-    request_id_ = setup->request_id;
+    {
+      std::lock_guard l(watched_mu_);
+      request_id_ = setup->request_id;
+    }
     auto planner = optim::StepPlanner::create(setup->model, setup->options, setup->start);
     if (!planner) return within(std::move(planner).error(), "start");
     planner_.emplace(std::move(planner).value());
@@ -160,7 +170,10 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
     shared_.steps_total.fetch_add(1, std::memory_order_relaxed);
     sum_sq_position_ += r.position_error * r.position_error;
     last_t_ = next->t;
-    ++goals_;
+    {
+      std::lock_guard l(watched_mu_);
+      ++goals_;
+    }
     response_.Clear();
     convert::to_proto(r, response_.mutable_step());
     return Status::Ok();
@@ -195,8 +208,12 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   v1::TrackRequest request_;
   v1::TrackResponse response_;
   std::optional<optim::StepPlanner> planner_;
-  std::string robot_ = "-", request_id_;
-  std::size_t goals_ = 0, messages_ = 0;
+  std::string robot_ = "-";
+  // Also read by on_tick on the watchdog thread: written under watched_mu_, which on_tick holds.
+  std::mutex watched_mu_;
+  std::string request_id_;
+  std::size_t goals_ = 0;
+  std::size_t messages_ = 0;
   double last_t_ = 0.0;
   double sum_sq_position_ = 0.0;
   Status final_;

@@ -21,13 +21,36 @@ server::ParsedConfig parse(std::vector<std::string> args) {
 
 using TrackStream = grpc::ClientReaderWriter<v1::TrackRequest, v1::TrackResponse>;
 
-/// A Track session on husky_ur5e with its TrackStart sent; null if the write failed.
-std::unique_ptr<TrackStream> open_track(LiveServer& live, grpc::ClientContext& ctx) {
-  auto stream = live.stub->Track(&ctx);
+/// A server started with a config and a Track session on it: husky_ur5e, TrackStart sent, the
+/// client's deadline 30 s (far beyond the ceilings tested here).
+struct TrackSession {
+  std::unique_ptr<LiveServer> live;
+  grpc::ClientContext ctx;
+  std::unique_ptr<TrackStream> stream;
+};
+
+/// Null if the server did not start or the TrackStart could not be written.
+std::unique_ptr<TrackSession> open_track(const server::ServerConfig& config) {
+  auto session = std::make_unique<TrackSession>();
+  session->live = start_server(config);
+  if (session->live == nullptr) return nullptr;
+  session->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  session->stream = session->live->stub->Track(&session->ctx);
   v1::TrackRequest start;
   start.mutable_start()->set_robot_name("husky_ur5e");
-  if (!stream->Write(start)) return nullptr;
-  return stream;
+  if (!session->stream->Write(start)) return nullptr;
+  return session;
+}
+
+/// Goal i of a Track session (t = 0.1 (i + 1) s), a pose husky_ur5e reaches.
+v1::TrackRequest goal_request(int i) {
+  v1::TrackRequest req;
+  auto* g = req.mutable_goal();
+  g->set_t(0.1 * (i + 1));
+  g->mutable_goal()->mutable_position()->set_x(1.0);
+  g->mutable_goal()->mutable_position()->set_z(0.8);
+  g->mutable_goal()->mutable_orientation()->set_w(1.0);
+  return req;
 }
 
 TEST(ServerLimits, DefaultsAreValidAndFinite) {
@@ -97,12 +120,10 @@ TEST(ServerLimits, IdleTrackSessionPastTheCeilingIsEndedAndFreesItsSlot) {
   auto config = test_config();
   config.max_track_seconds = 1.0;
   config.max_concurrent_plans = 1;
-  auto live = start_server(config);
-  ASSERT_NE(live, nullptr);
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  auto stream = open_track(*live, ctx);
-  ASSERT_NE(stream, nullptr);
+  auto session = open_track(config);
+  ASSERT_NE(session, nullptr);
+  auto& live = session->live;
+  auto& stream = session->stream;
   // Send nothing more: the server ends the session at its ceiling, long before our deadline.
   v1::TrackResponse resp;
   EXPECT_FALSE(stream->Read(&resp));
@@ -115,26 +136,37 @@ TEST(ServerLimits, IdleTrackSessionPastTheCeilingIsEndedAndFreesItsSlot) {
   EXPECT_TRUE(outcome.status.ok()) << outcome.status.error_message();
 }
 
+TEST(ServerLimits, TrackSessionQuietAfterGoalsIsCancelledAtTheCeiling) {
+  auto config = test_config();
+  config.max_track_seconds = 1.0;
+  config.track_idle_timeout_seconds = 0.0;  // off: only the ceiling ends the session
+  auto session = open_track(config);
+  ASSERT_NE(session, nullptr);
+  auto& live = session->live;
+  auto& stream = session->stream;
+  for (int i = 0; i < 2; ++i) {
+    v1::TrackResponse resp;
+    ASSERT_TRUE(stream->Write(goal_request(i)) && stream->Read(&resp)) << "goal " << i;
+  }
+  // Then nothing: the watchdog, not a reaction, ends the session at its ceiling (and logs how
+  // many goals it had, counted by the reactions on gRPC's threads).
+  v1::TrackResponse resp;
+  EXPECT_FALSE(stream->Read(&resp));
+  EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_TRUE(live->server->wait_idle(std::chrono::seconds(10)));
+}
+
 TEST(ServerLimits, TrackGoalAfterTheCeilingGetsDeadlineExceededNamingTheFlag) {
   auto config = test_config();
   config.max_track_seconds = 0.5;
-  auto live = start_server(config);
-  ASSERT_NE(live, nullptr);
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  auto stream = open_track(*live, ctx);
-  ASSERT_NE(stream, nullptr);
+  auto session = open_track(config);
+  ASSERT_NE(session, nullptr);
+  auto& stream = session->stream;
   // Goals keep the session busy past its ceiling; the first one read after it is refused.
   grpc::Status status;
   for (int i = 0; i < 100'000; ++i) {
-    v1::TrackRequest req;
-    auto* g = req.mutable_goal();
-    g->set_t(0.1 * (i + 1));
-    g->mutable_goal()->mutable_position()->set_x(1.0);
-    g->mutable_goal()->mutable_position()->set_z(0.8);
-    g->mutable_goal()->mutable_orientation()->set_w(1.0);
     v1::TrackResponse resp;
-    if (!stream->Write(req) || !stream->Read(&resp)) break;
+    if (!stream->Write(goal_request(i)) || !stream->Read(&resp)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   stream->WritesDone();
