@@ -3,6 +3,7 @@
 find_package(fmt REQUIRED)
 
 add_library(slithers_core
+  src/file.cpp
   src/kinematics.cpp
   src/metrics.cpp
   src/model.cpp
@@ -10,6 +11,7 @@ add_library(slithers_core
   src/nlopt_solver.cpp
   src/options.cpp
   src/path.cpp
+  src/path_csv.cpp
   src/planner.cpp
   src/result.cpp
   src/sl2qp_solver.cpp
