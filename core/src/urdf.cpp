@@ -528,12 +528,12 @@ Result<std::vector<Variable>> base_variables(const UrdfImportOptions& options) {
   for (const auto& nm : names) order += (order.empty() ? "" : ", ") + nm;
   const std::string kind(to_string(options.base_kind));
   if (!options.base_velocity.empty() && options.base_velocity.size() != n) {
-    return invalid_argument("base_velocity: expected " + std::to_string(n) + " intervals" +
+    return invalid_field("base_velocity", "expected " + std::to_string(n) + " intervals" +
                             (n ? " (" + order + ")" : "") + " for base kind " + kind + ", got " +
                             std::to_string(options.base_velocity.size()));
   }
   if (!options.base_max_acceleration.empty() && options.base_max_acceleration.size() != n) {
-    return invalid_argument("base_max_acceleration: expected " + std::to_string(n) + " values" +
+    return invalid_field("base_max_acceleration", "expected " + std::to_string(n) + " values" +
                             (n ? " (" + order + ")" : "") + " for base kind " + kind + ", got " +
                             std::to_string(options.base_max_acceleration.size()));
   }
@@ -577,7 +577,7 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
   const std::string base_name = options.base_link.empty() ? root->name : options.base_link;
   const urdf::LinkConstSharedPtr base = urdf_model.getLink(base_name);
   if (!base) {
-    return invalid_argument("base_link: no link named " + in_quotes(base_name) + " in URDF robot " +
+    return invalid_field("base_link", "no link named " + in_quotes(base_name) + " in URDF robot " +
                             in_quotes(urdf_model.getName()));
   }
   std::string tip_name = options.tip_link;
@@ -601,14 +601,14 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
     if (!same_joints) {
       std::string list;
       for (const auto& nm : search.best) list += (list.empty() ? "" : ", ") + in_quotes(nm);
-      return invalid_argument("tip_link: not given and ambiguous: the longest chains below base_link " +
+      return invalid_field("tip_link", "not given and ambiguous: the longest chains below base_link " +
                               in_quotes(base_name) + " end at " + list + "; name one as tip_link");
     }
     tip_name = *std::max_element(search.best.begin(), search.best.end());
   }
   const urdf::LinkConstSharedPtr tip = urdf_model.getLink(tip_name);
   if (!tip) {
-    return invalid_argument("tip_link: no link named " + in_quotes(tip_name) + " in URDF robot " +
+    return invalid_field("tip_link", "no link named " + in_quotes(tip_name) + " in URDF robot " +
                             in_quotes(urdf_model.getName()));
   }
 
@@ -617,7 +617,7 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
   for (urdf::LinkConstSharedPtr link = tip; link->name != base_name;) {
     const urdf::LinkConstSharedPtr parent = link->getParent();
     if (!link->parent_joint || !parent) {
-      return invalid_argument("tip_link: link " + in_quotes(tip_name) + " is not below base_link " +
+      return invalid_field("tip_link", "link " + in_quotes(tip_name) + " is not below base_link " +
                               in_quotes(base_name) + " (walking up from the tip reaches the root " +
                               in_quotes(link->name) + " without passing base_link)");
     }
@@ -641,19 +641,19 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
     const std::string where = "joint " + in_quotes(j.name) + " (" + joint_type_name(j.type) + ", " +
                               in_quotes(j.parent_link_name) + " -> " + in_quotes(j.child_link_name) + ")";
     if (j.mimic) {
-      return invalid_argument(where + ": mimic joints are not supported (it mimics " +
+      return invalid_argument("urdf: " + where + ": mimic joints are not supported (it mimics " +
                               in_quotes(j.mimic->joint_name) + "), but it lies on the chain " +
                               in_quotes(base_name) + " -> " + in_quotes(tip_name));
     }
     if (j.type == urdf::Joint::FLOATING || j.type == urdf::Joint::PLANAR ||
         j.type == urdf::Joint::UNKNOWN) {
-      return invalid_argument(where + ": " + joint_type_name(j.type) +
+      return invalid_argument("urdf: " + where + ": " + joint_type_name(j.type) +
                               " joints are not supported inside the chain " + in_quotes(base_name) +
                               " -> " + in_quotes(tip_name) +
                               " (model the mobile base with the base kind instead)");
     }
     const lie::SE3 origin = to_se3(j.parent_to_joint_origin_transform);
-    if (!origin.matrix().allFinite()) return invalid_argument(where + ": <origin> is not finite");
+    if (!origin.matrix().allFinite()) return invalid_argument("urdf: " + where + ": <origin> is not finite");
     const lie::SE3 base_T_joint = base_T_link * origin;
     base_T_link = base_T_joint;
     if (!is_moving(j)) continue;
@@ -662,7 +662,7 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
     const double axis_norm = axis.norm();
     constexpr double kMinAxisNorm = 1e-9;  // below this the axis has no direction
     if (!std::isfinite(axis_norm) || axis_norm < kMinAxisNorm) {
-      return invalid_argument(where + ": <axis xyz> must be a non-zero finite vector, got (" +
+      return invalid_argument("urdf: " + where + ": <axis xyz> must be a non-zero finite vector, got (" +
                               std::to_string(axis.x()) + ", " + std::to_string(axis.y()) + ", " +
                               std::to_string(axis.z()) + ")");
     }
@@ -679,9 +679,9 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
       joint.screw = lie::twist(w, -w.cross(p));  // [MR] Eq. (4.15)
     }
     if (j.type != urdf::Joint::CONTINUOUS) {
-      if (!j.limits) return invalid_argument(where + ": <limit> is required");
+      if (!j.limits) return invalid_argument("urdf: " + where + ": <limit> is required");
       if (!(j.limits->lower <= j.limits->upper)) {
-        return invalid_argument(where + ": <limit> lower must be <= upper, got lower " +
+        return invalid_argument("urdf: " + where + ": <limit> lower must be <= upper, got lower " +
                                 std::to_string(j.limits->lower) + ", upper " +
                                 std::to_string(j.limits->upper));
       }
@@ -690,7 +690,7 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
     if (j.limits) {
       const double v = j.limits->velocity;
       if (!(v >= 0.0)) {
-        return invalid_argument(where + ": <limit velocity> must be >= 0, got " + std::to_string(v));
+        return invalid_argument("urdf: " + where + ": <limit velocity> must be >= 0, got " + std::to_string(v));
       }
       if (v > 0.0) var.velocity = {-v, v};
     }
@@ -699,7 +699,7 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
     joint_list += (joint_list.empty() ? "" : ", ") + j.name;
   }
   if (model.joints.empty()) {
-    return invalid_argument("tip_link: the chain from base_link " + in_quotes(base_name) + " to tip_link " +
+    return invalid_field("tip_link", "the chain from base_link " + in_quotes(base_name) + " to tip_link " +
                             in_quotes(tip_name) + " has no revolute, continuous or prismatic joint");
   }
   model.home = base_T_link;

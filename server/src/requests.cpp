@@ -49,7 +49,12 @@ Result<std::shared_ptr<const model::RobotModel>> model_of(const v1::PutRobotRequ
       auto opts = convert::urdf_options_from_proto(u, "urdf");
       if (!opts) return std::move(opts).error();
       auto m = model::load_urdf(u.text(), *opts);  // text only: the server reads no files
-      if (!m) return std::move(m).error();  // load_urdf's messages start with "urdf"
+      if (!m) {
+        // An error about an import option is placed inside urdf; one about the text already
+        // starts with "urdf".
+        Error e = std::move(m).error();
+        return e.field.empty() ? e : within(std::move(e), "urdf");
+      }
       if (!u.description().empty()) m->description = u.description();
       if (auto s = convert::validate_model_name(m->name, "urdf.name"); !s) {
         return Error{Code::kInvalidArgument,

@@ -282,6 +282,18 @@ TEST_F(ServiceErrors, ModelManagementErrors) {
     EXPECT_NE(s.error_message().find("urdf.base_velocity: expected 2 intervals"), std::string::npos)
         << s.error_message();
   }
+  {
+    grpc::ClientContext ctx;
+    v1::PutRobotRequest req;
+    req.mutable_urdf()->set_text("<robot name='x'><link name='a'/><link name='b'/>"
+                                 "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+                                 "<limit lower='-1' upper='1' velocity='1' effort='1'/></joint></robot>");
+    req.mutable_urdf()->set_base_link("nope");
+    v1::PutRobotResponse resp;
+    const auto s = stub.PutRobot(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(s.error_message().rfind("urdf.base_link: no link named 'nope'", 0), 0u) << s.error_message();
+  }
 }
 
 TEST_F(ServiceErrors, TooManyConcurrentPlansIsResourceExhausted) {

@@ -453,6 +453,24 @@ TEST(UrdfImportRejects, AmbiguousDefaultTip) {
                          Code::kInvalidArgument, {"tip_link", "ambiguous", "'l'", "'r'"}));
 }
 
+TEST(UrdfImportRejects, OptionErrorsNameTheirFieldTextErrorsNone) {
+  // The server places an option's error inside its own field (urdf.base_link); one about the
+  // text has no field and reads "urdf: ...".
+  auto missing_base = model::load_urdf(kTwoLinks, chain("nope", ""));
+  ASSERT_FALSE(missing_base.ok());
+  EXPECT_EQ(missing_base.error().field, "base_link");
+  EXPECT_THAT(missing_base.error().message, testing::StartsWith("base_link: no link named 'nope'"));
+  auto missing_tip = model::load_urdf(kTwoLinks, chain("", "nope"));
+  ASSERT_FALSE(missing_tip.ok());
+  EXPECT_EQ(missing_tip.error().field, "tip_link");
+  auto bad_limits = model::load_urdf(R"(<robot name="r"><link name="a"/><link name="b"/>
+    <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/>
+      <limit lower="1" upper="-1" velocity="1" effort="1"/></joint></robot>)", {});
+  ASSERT_FALSE(bad_limits.ok());
+  EXPECT_EQ(bad_limits.error().field, "");
+  EXPECT_THAT(bad_limits.error().message, testing::StartsWith("urdf: joint 'j'"));
+}
+
 TEST(UrdfImportRejects, BaseVelocityCountMismatch) {
   UrdfImportOptions o;
   o.base_kind = BaseKind::kDifferentialDrive;

@@ -32,6 +32,9 @@ struct UrdfImportOptions {
 /// first '<'). INVALID_ARGUMENT with a clear message for empty text or text that does not start
 /// with '<', malformed XML, a missing link, a tip not below the base, mimic / floating / planar
 /// joints in the chain; FAILED_PRECONDITION in a build without urdfdom. Reads no file.
+/// An error about one of `options`' fields (base_link, tip_link, base_velocity,
+/// base_max_acceleration) names it in Error::field; one about the text has no field and its
+/// message starts with "urdf".
 Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& options);
 
 /// load_urdf on the contents of the file `path` (io::read_file, messages prefixed "urdf: "):
