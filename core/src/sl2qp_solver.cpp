@@ -37,21 +37,14 @@
 #include <cmath>
 #include <limits>
 
-#include "planner_problem.hpp"
+#include "sqp_common.hpp"
 
 namespace slithers::optim::detail {
 
 namespace {
 
-constexpr double kArmijo = 1e-4;
-constexpr int kMaxBacktracks = 20;
-/// Trust region of one iteration, per variable (rad, m, rad/s, m/s).
-constexpr double kTrustRadius = 0.2;
 /// Largest trust region, reached by doubling after clipped steps that the merit accepts whole.
 constexpr double kMaxTrustRadius = 0.8;
-/// Below this step length a step is taken without line search: the merit's change is then below
-/// its own rounding error, and convergence is quadratic, so the next step would be ~step^2.
-constexpr double kNewtonRegion = 1e-7;
 /// Pose error (max norm, rad and m) above which the constraint curvature is taken by finite
 /// differences: the Lie-bracket formula is the expansion about e = 0 and misses the curvature of
 /// Log at a large error.
@@ -60,11 +53,9 @@ constexpr double kExactCurvatureError = 1e-3;
 /// rounding error is ~1e-16 relative; the line search cannot resolve less).
 constexpr double kStationary = 1e-13;
 
-using Mask = Eigen::Array<bool, Eigen::Dynamic, 1, 0, model::kMaxVariables, 1>;
-
-class Solver {
+class Solver : SqpSolverBase {
  public:
-  Solver(const StepProblem& p, const lie::Vec6& z0) : p_(p), n_(p.n()), z0_(z0) {}
+  Solver(const StepProblem& p, const lie::Vec6& z0) : SqpSolverBase(p, z0) {}
 
   SolveOutcome run(const VecN& u0) {
     SolveOutcome out;
@@ -125,7 +116,7 @@ class Solver {
           make_positive_definite(H0, p_.hdiag);
           y_qp = chat;
           s = cn;
-          penalty_direction(u, g + Jc_.transpose() * chat, H0, d);
+          projected_newton_direction(u, g + Jc_.transpose() * chat, H0, d);
           penalty_newton = true;
         }
         if (!d.allFinite()) {
@@ -159,7 +150,7 @@ class Solver {
         sqp = false;
       }
       double alpha = 1.0;
-      if (!line_search(u, d, slope, p_.f(u) + cn, sqp, alpha)) {
+      if (!line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha)) {
         out.status = StepStatus::kBestEffort;
         break;
       }
@@ -174,108 +165,6 @@ class Solver {
   }
 
  private:
-  void evaluate(const VecN& u) {
-    p_.error_and_jacobian(u, kin_, e_, J_);
-    c_ = p_.weights.asDiagonal() * e_;
-    Jc_ = p_.weights.asDiagonal() * J_;
-  }
-
-  double merit(const VecN& u) const { return p_.f(u) + (p_.weights.asDiagonal() * p_.error(u)).norm(); }
-
-  /// Armijo backtracking on phi. For a full SQP step that phi rejects (the Maratos effect: the
-  /// constraint's curvature raises ||c|| at second order), first tries the second-order
-  /// correction d_soc = -H^-1 Jc^T M^-1 c(u + d) (Nocedal & Wright §15.6, Eq. (15.36)).
-  bool line_search(VecN& u, const VecN& d, double slope, double phi0, bool sqp, double& alpha_out) {
-    if (sqp) {
-      const VecN full = p_.clamp(u + d);
-      const lie::Vec6 c_full = p_.weights.asDiagonal() * p_.error(full);
-      const double phi_full = p_.f(full) + c_full.norm();
-      if (std::isfinite(phi_full) && phi_full <= phi0 + kArmijo * slope) {
-        u = full;
-        return true;
-      }
-      const VecN corr_f = -(X_ * ldlt_.solve(c_full));
-      VecN corr = VecN::Zero(n_);
-      for (int a = 0; a < nfree_; ++a) corr(free_[a]) = corr_f(a);
-      const VecN soc = p_.clamp(u + d + corr);
-      if (merit(soc) <= phi0 + kArmijo * slope) {
-        u = soc;
-        return true;
-      }
-    }
-    double alpha = 1.0;
-    for (int k = 0; k < kMaxBacktracks; ++k, alpha *= 0.5) {
-      const VecN trial = p_.clamp(u + alpha * d);
-      const double phi = merit(trial);
-      if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) {
-        u = trial;
-        alpha_out = alpha;
-        return true;
-      }
-    }
-    return false;
-  }
-
-  /// Second-order term of y^T c(u): with the body columns b_i of the Jacobian, in the order of
-  /// the product of exponentials (base first, then the joints), T(u + d) = T Exp(b_1 d_1) ...
-  /// Exp(b_n d_n), so by Baker-Campbell-Hausdorff e(u + d) ~ e + J d + 1/2 sum_{i<j} [b_i, b_j]
-  /// d_i d_j near e = 0. Hence K_ij = K_ji = 1/2 (W y)^T ad(b_i) b_j (i < j), K_ii = 0. The base's
-  /// own second-order term (O(|V dt| dt^2)) is left out. [MR] §8.2 (Lie bracket of twists).
-  void add_constraint_curvature(const lie::Vec6& y, MatN& H) const {
-    const lie::Vec6 wy = p_.weights.cwiseProduct(y);
-    const Mat6N& B = kin_.J_body;
-    for (int i = 0; i < n_; ++i) {
-      const lie::Vec3 wi = B.col(i).head<3>(), vi = B.col(i).tail<3>();
-      for (int j = i + 1; j < n_; ++j) {
-        const lie::Vec3 wj = B.col(j).head<3>(), vj = B.col(j).tail<3>();
-        const double k = 0.5 * (wy.head<3>().dot(wi.cross(wj)) + wy.tail<3>().dot(wi.cross(vj) + vi.cross(wj)));
-        H(i, j) += k;
-        H(j, i) += k;
-      }
-    }
-  }
-
-  /// Makes H positive definite by adding tau I if needed (Nocedal & Wright Alg. 3.3).
-  /// With `extra`, the test is on H + extra (a positive semidefinite part of the subproblem's
-  /// Hessian that is not in H), and only the shift tau I goes into H.
-  static void make_positive_definite(MatN& H, const VecN& hdiag, const MatN* extra = nullptr) {
-    MatN Ht = extra != nullptr ? MatN(H + *extra) : H;
-    Eigen::LLT<MatN> llt(Ht);
-    double tau = 0.0;
-    const double base = hdiag.minCoeff();
-    while (llt.info() != Eigen::Success) {
-      tau = tau == 0.0 ? std::max(base, 1e-8) : 4.0 * tau;
-      Ht.diagonal().array() += tau == std::max(base, 1e-8) ? tau : 0.75 * tau;  // to H + extra + tau I
-      llt.compute(Ht);
-      if (tau > 1e12) break;
-    }
-    if (tau > 0.0) H.diagonal().array() += tau;
-  }
-
-  /// Projected Newton step on the smooth branch of phi with gradient g and positive definite
-  /// Hessian H: no motion along variables held at a bound by their gradient (Bertsekas'
-  /// projected Newton), a Newton step on the others.
-  void penalty_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d) const {
-    int idx[model::kMaxVariables];
-    int nf = 0;
-    for (int i = 0; i < n_; ++i) {
-      const double tol = 1e-12 * (1.0 + std::abs(u(i)));
-      const bool held = (u(i) <= p_.lower(i) + tol && g(i) > 0.0) || (u(i) >= p_.upper(i) - tol && g(i) < 0.0) ||
-                        p_.upper(i) - p_.lower(i) <= 0.0;
-      if (!held) idx[nf++] = i;
-    }
-    d = VecN::Zero(n_);
-    if (nf == 0) return;
-    MatN Hf(nf, nf);
-    VecN gf(nf);
-    for (int a = 0; a < nf; ++a) {
-      gf(a) = g(idx[a]);
-      for (int b = 0; b < nf; ++b) Hf(a, b) = H(idx[a], idx[b]);
-    }
-    const VecN df = Eigen::LLT<MatN>(Hf).solve(-gf);
-    for (int a = 0; a < nf; ++a) d(idx[a]) = df(a);
-  }
-
   /// Constraint curvature y^T d2c by forward differences of the analytic Jc^T y (n Jacobians),
   /// symmetrised and added to H.
   void add_constraint_curvature_fd(const VecN& u, const lie::Vec6& y, MatN& H) {
@@ -298,77 +187,18 @@ class Solver {
   /// box: d, the multiplier y, and s = ||c + Jc d|| (0 in the exact regime). Returns false when
   /// the system cannot be solved (non-finite data, or no free variable).
   bool qp_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d, lie::Vec6& y, double& s) {
-    Mask fixed(n_);
-    d = VecN::Zero(n_);
-    for (int i = 0; i < n_; ++i) fixed(i) = p_.upper(i) - p_.lower(i) <= 0.0;
-    for (int pass = 0; pass <= n_; ++pass) {
-      int nf = 0;
-      for (int i = 0; i < n_; ++i)
-        if (!fixed(i)) free_[nf++] = i;
-      if (nf == 0) {
-        const lie::Vec6 r = c_ + Jc_ * d;
-        s = std::max(r.norm(), std::numeric_limits<double>::min());
-        y = r.norm() > 0.0 ? lie::Vec6(r / r.norm()) : lie::Vec6::Zero();
-        nfree_ = 0;
-        return true;  // every variable at a bound: d = d_fixed
-      }
-      MatN Hf(nf, nf);
-      VecN gf(nf);
-      Mat6N Jf(6, nf);
-      lie::Vec6 rhs = c_;
-      for (int i = 0; i < n_; ++i)
-        if (fixed(i)) rhs += Jc_.col(i) * d(i);
-      for (int a = 0; a < nf; ++a) {
-        const int i = free_[a];
-        gf(a) = g(i);
-        for (int k = 0; k < n_; ++k)
-          if (fixed(k)) gf(a) += H(i, k) * d(k);
-        for (int b = 0; b < nf; ++b) Hf(a, b) = H(i, free_[b]);
-        Jf.col(a) = Jc_.col(i);
-      }
-      Eigen::LLT<MatN> llt(Hf);
-      if (llt.info() != Eigen::Success) return false;
-      X_ = llt.solve(Jf.transpose());  // H_F^-1 Jc_F^T, nf x 6
-      const VecN w = llt.solve(gf);
-      lie::Mat6 M = Jf * X_;
-      M = 0.5 * (M + M.transpose());
-      const lie::Vec6 b = rhs - Jf * w;
+    const auto solve = [this, &s](const lie::Mat6& M_raw, const lie::Vec6& b, lie::Vec6& y_out) {
+      const lie::Mat6 M = 0.5 * (M_raw + M_raw.transpose());
       if (!M.allFinite() || !b.allFinite()) return false;
-      solve_multiplier(M, b, y, s);
-      if (!y.allFinite()) return false;
-      nfree_ = nf;
-      const VecN df = -w - X_ * y;
-      int worst = -1;
-      double worst_frac = 1.0;
-      for (int a = 0; a < nf; ++a) {
-        const int i = free_[a];
-        d(i) = df(a);
-        const double target = u(i) + d(i);
-        double frac = 1.0;
-        if (target > p_.upper(i)) frac = (p_.upper(i) - u(i)) / d(i);
-        if (target < p_.lower(i)) frac = (p_.lower(i) - u(i)) / d(i);
-        if (frac < worst_frac) {
-          worst_frac = frac;
-          worst = i;
-        }
-      }
-      if (worst >= 0) {
-        fixed(worst) = true;
-        d(worst) = (u(worst) + d(worst) > p_.upper(worst) ? p_.upper(worst) : p_.lower(worst)) - u(worst);
-        continue;
-      }
-      // Release a fixed variable whose multiplier pulls it back inside.
-      int release = -1;
-      for (int i = 0; i < n_ && release < 0; ++i) {
-        if (!fixed(i) || p_.upper(i) - p_.lower(i) <= 0.0) continue;
-        const double grad = g(i) + H.row(i).dot(d) + Jc_.col(i).dot(y);
-        const bool at_lower = u(i) + d(i) <= p_.lower(i);
-        if ((at_lower && grad < 0.0) || (!at_lower && grad > 0.0)) release = i;
-      }
-      if (release < 0 || pass == n_) return true;
-      fixed(release) = false;
-    }
-    return true;
+      solve_multiplier(M, b, y_out, s);
+      return true;
+    };
+    const auto no_free = [&s, &y](const lie::Vec6& r) {  // every variable at a bound: d = d_fixed
+      s = std::max(r.norm(), std::numeric_limits<double>::min());
+      y = r.norm() > 0.0 ? lie::Vec6(r / r.norm()) : lie::Vec6::Zero();
+      return true;
+    };
+    return active_set_direction(u, g, H, d, y, solve, no_free);
   }
 
   /// Multiplier of the subproblem on the free variables: y = M^-1 b if M is nonsingular and
@@ -406,17 +236,7 @@ class Solver {
     if (!(s > 0.0)) s = std::numeric_limits<double>::min();  // mark the regime
   }
 
-  const StepProblem& p_;
-  const int n_;
-  const lie::Vec6 z0_;  // multiplier of the previous step
-  kinematics::StepKinematics kin_, kin_fd_;
-  lie::Vec6 e_, c_;
-  Mat6N J_, Jc_;
-  // The last SQP system, for the second-order correction.
-  Eigen::LDLT<lie::Mat6> ldlt_;
-  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, model::kMaxVariables, 6> X_;
-  int free_[model::kMaxVariables] = {};
-  int nfree_ = 0;
+  kinematics::StepKinematics kin_fd_;  // for the finite-difference curvature
 };
 
 }  // namespace

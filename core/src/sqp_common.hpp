@@ -1,0 +1,226 @@
+#pragma once
+// Private: what the two Newton-type step solvers (newton_solver.cpp, sl2qp_solver.cpp) share:
+// the evaluation of c = W e and its Jacobian, the exact-penalty merit function and its line
+// search with second-order correction, the constraint curvature, the positive-definite shift,
+// the projected Newton step on the penalty's smooth branch, and the primal active-set loop of
+// the equality-constrained QP step. Each solver supplies how that step's multiplier is found.
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+
+#include "planner_problem.hpp"
+
+namespace slithers::optim::detail {
+
+inline constexpr double kArmijo = 1e-4;
+inline constexpr int kMaxBacktracks = 20;
+/// Trust region of one iteration, per variable (rad, m, rad/s, m/s).
+inline constexpr double kTrustRadius = 0.2;
+/// Below this step length a step is taken without line search: the merit's change is then below
+/// its own rounding error, and convergence is quadratic, so the next step would be ~step^2.
+inline constexpr double kNewtonRegion = 1e-7;
+
+class SqpSolverBase {
+ protected:
+  using Mask = Eigen::Array<bool, Eigen::Dynamic, 1, 0, model::kMaxVariables, 1>;
+
+  SqpSolverBase(const StepProblem& p, const lie::Vec6& z0) : p_(p), n_(p.n()), z0_(z0) {}
+
+  void evaluate(const VecN& u) {
+    p_.error_and_jacobian(u, kin_, e_, J_);
+    c_ = p_.weights.asDiagonal() * e_;
+    Jc_ = p_.weights.asDiagonal() * J_;
+  }
+
+  double merit(const VecN& u) const { return p_.f(u) + (p_.weights.asDiagonal() * p_.error(u)).norm(); }
+
+  /// Armijo backtracking on phi. For a full SQP step that phi rejects (the Maratos effect: the
+  /// constraint's curvature raises ||c|| at second order), first tries the second-order
+  /// correction d_soc = -H^-1 Jc^T M^-1 c(u + d) (Nocedal & Wright §15.6, Eq. (15.36)), with the
+  /// last QP system (X_, ldlt_, free_). `alpha_out`, if given, receives the step fraction taken
+  /// by backtracking (left unchanged when the full or the corrected step is accepted).
+  bool line_search(VecN& u, const VecN& d, double slope, double phi0, bool sqp, double* alpha_out = nullptr) {
+    if (sqp) {
+      const VecN full = p_.clamp(u + d);
+      const lie::Vec6 c_full = p_.weights.asDiagonal() * p_.error(full);
+      const double phi_full = p_.f(full) + c_full.norm();
+      if (std::isfinite(phi_full) && phi_full <= phi0 + kArmijo * slope) {
+        u = full;
+        return true;
+      }
+      const VecN corr_f = -(X_ * ldlt_.solve(c_full));
+      VecN corr = VecN::Zero(n_);
+      for (int a = 0; a < nfree_; ++a) corr(free_[a]) = corr_f(a);
+      const VecN soc = p_.clamp(u + d + corr);
+      if (merit(soc) <= phi0 + kArmijo * slope) {
+        u = soc;
+        return true;
+      }
+    }
+    double alpha = 1.0;
+    for (int k = 0; k < kMaxBacktracks; ++k, alpha *= 0.5) {
+      const VecN trial = p_.clamp(u + alpha * d);
+      const double phi = merit(trial);
+      if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) {
+        u = trial;
+        if (alpha_out != nullptr) *alpha_out = alpha;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// Second-order term of y^T c(u): with the body columns b_i of the Jacobian, in the order of
+  /// the product of exponentials (base first, then the joints), T(u + d) = T Exp(b_1 d_1) ...
+  /// Exp(b_n d_n), so by Baker-Campbell-Hausdorff e(u + d) ~ e + J d + 1/2 sum_{i<j} [b_i, b_j]
+  /// d_i d_j near e = 0. Hence K_ij = K_ji = 1/2 (W y)^T ad(b_i) b_j (i < j), K_ii = 0. The base's
+  /// own second-order term (O(|V dt| dt^2)) is left out. [MR] §8.2 (Lie bracket of twists).
+  void add_constraint_curvature(const lie::Vec6& y, MatN& H) const {
+    const lie::Vec6 wy = p_.weights.cwiseProduct(y);
+    const Mat6N& B = kin_.J_body;
+    for (int i = 0; i < n_; ++i) {
+      const lie::Vec3 wi = B.col(i).head<3>(), vi = B.col(i).tail<3>();
+      for (int j = i + 1; j < n_; ++j) {
+        const lie::Vec3 wj = B.col(j).head<3>(), vj = B.col(j).tail<3>();
+        const double k = 0.5 * (wy.head<3>().dot(wi.cross(wj)) + wy.tail<3>().dot(wi.cross(vj) + vi.cross(wj)));
+        H(i, j) += k;
+        H(j, i) += k;
+      }
+    }
+  }
+
+  /// Makes H positive definite by adding tau I if needed (Nocedal & Wright Alg. 3.3). With
+  /// `extra`, the test is on H + extra (a positive semidefinite part of the subproblem's Hessian
+  /// that is not in H), and only the shift tau I goes into H.
+  static void make_positive_definite(MatN& H, const VecN& hdiag, const MatN* extra = nullptr) {
+    MatN with_extra;
+    if (extra != nullptr) with_extra = H + *extra;
+    const MatN& A = extra != nullptr ? with_extra : H;
+    Eigen::LLT<MatN> llt(A);
+    double tau = 0.0;
+    const double base = hdiag.minCoeff();
+    while (llt.info() != Eigen::Success) {
+      tau = tau == 0.0 ? std::max(base, 1e-8) : 4.0 * tau;
+      MatN At = A;
+      At.diagonal().array() += tau;
+      llt.compute(At);
+      if (llt.info() == Eigen::Success) H.diagonal().array() += tau;
+      if (tau > 1e12) break;
+    }
+  }
+
+  /// Projected Newton step on the smooth branch of phi with gradient g and positive definite
+  /// Hessian H: no motion along variables held at a bound by their gradient (Bertsekas'
+  /// projected Newton), a Newton step on the others.
+  void projected_newton_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d) const {
+    int idx[model::kMaxVariables];
+    int nf = 0;
+    for (int i = 0; i < n_; ++i) {
+      const double tol = 1e-12 * (1.0 + std::abs(u(i)));
+      const bool held = (u(i) <= p_.lower(i) + tol && g(i) > 0.0) || (u(i) >= p_.upper(i) - tol && g(i) < 0.0) ||
+                        p_.upper(i) - p_.lower(i) <= 0.0;
+      if (!held) idx[nf++] = i;
+    }
+    d = VecN::Zero(n_);
+    if (nf == 0) return;
+    MatN Hf(nf, nf);
+    VecN gf(nf);
+    for (int a = 0; a < nf; ++a) {
+      gf(a) = g(idx[a]);
+      for (int b = 0; b < nf; ++b) Hf(a, b) = H(idx[a], idx[b]);
+    }
+    const VecN df = Eigen::LLT<MatN>(Hf).solve(-gf);
+    for (int a = 0; a < nf; ++a) d(idx[a]) = df(a);
+  }
+
+  /// The QP step  min 1/2 d^T H d + g^T d  with the linearised constraint c + Jc d, on the box,
+  /// by a primal active set. Per pass, on the free variables F: X_ = H_F^-1 Jc_F^T, w = H_F^-1 g_F,
+  /// M = Jc_F X_ (6x6) and b = c + Jc_fixed d_fixed - Jc_F w; `solve_multiplier(M, b, y)` gives
+  /// the multiplier y (false: no step), and d_F = -w - X_ y. A free variable that would leave the
+  /// box is fixed at its bound; a fixed one whose multiplier pulls it inside is released.
+  /// `no_free(r)` decides the result when every variable is fixed, with r = c + Jc d.
+  template <class SolveMultiplier, class NoFree>
+  bool active_set_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d, lie::Vec6& y,
+                            SolveMultiplier&& solve_multiplier, NoFree&& no_free) {
+    Mask fixed(n_);
+    d = VecN::Zero(n_);
+    for (int i = 0; i < n_; ++i) fixed(i) = p_.upper(i) - p_.lower(i) <= 0.0;
+    for (int pass = 0; pass <= n_; ++pass) {
+      int nf = 0;
+      for (int i = 0; i < n_; ++i)
+        if (!fixed(i)) free_[nf++] = i;
+      if (nf == 0) {
+        nfree_ = 0;
+        return no_free(lie::Vec6(c_ + Jc_ * d));
+      }
+      MatN Hf(nf, nf);
+      VecN gf(nf);
+      Mat6N Jf(6, nf);
+      lie::Vec6 rhs = c_;
+      for (int i = 0; i < n_; ++i)
+        if (fixed(i)) rhs += Jc_.col(i) * d(i);
+      for (int a = 0; a < nf; ++a) {
+        const int i = free_[a];
+        gf(a) = g(i);
+        for (int k = 0; k < n_; ++k)
+          if (fixed(k)) gf(a) += H(i, k) * d(k);
+        for (int b = 0; b < nf; ++b) Hf(a, b) = H(i, free_[b]);
+        Jf.col(a) = Jc_.col(i);
+      }
+      Eigen::LLT<MatN> llt(Hf);
+      if (llt.info() != Eigen::Success) return false;
+      X_ = llt.solve(Jf.transpose());  // H_F^-1 Jc_F^T, nf x 6
+      const VecN w = llt.solve(gf);
+      const lie::Mat6 M = Jf * X_;
+      if (!solve_multiplier(M, lie::Vec6(rhs - Jf * w), y) || !y.allFinite()) return false;
+      nfree_ = nf;
+      const VecN df = -w - X_ * y;
+      int worst = -1;
+      double worst_frac = 1.0;
+      for (int a = 0; a < nf; ++a) {
+        const int i = free_[a];
+        d(i) = df(a);
+        const double target = u(i) + d(i);
+        double frac = 1.0;
+        if (target > p_.upper(i)) frac = (p_.upper(i) - u(i)) / d(i);
+        if (target < p_.lower(i)) frac = (p_.lower(i) - u(i)) / d(i);
+        if (frac < worst_frac) {
+          worst_frac = frac;
+          worst = i;
+        }
+      }
+      if (worst >= 0) {
+        fixed(worst) = true;
+        d(worst) = (u(worst) + d(worst) > p_.upper(worst) ? p_.upper(worst) : p_.lower(worst)) - u(worst);
+        continue;
+      }
+      // Release a fixed variable whose multiplier pulls it back inside.
+      int release = -1;
+      for (int i = 0; i < n_ && release < 0; ++i) {
+        if (!fixed(i) || p_.upper(i) - p_.lower(i) <= 0.0) continue;
+        const double grad = g(i) + H.row(i).dot(d) + Jc_.col(i).dot(y);
+        const bool at_lower = u(i) + d(i) <= p_.lower(i);
+        if ((at_lower && grad < 0.0) || (!at_lower && grad > 0.0)) release = i;
+      }
+      if (release < 0 || pass == n_) return true;
+      fixed(release) = false;
+    }
+    return true;
+  }
+
+  const StepProblem& p_;
+  const int n_;
+  const lie::Vec6 z0_;  // multiplier of the previous step
+  kinematics::StepKinematics kin_;
+  lie::Vec6 e_, c_;
+  Mat6N J_, Jc_;
+  // The last QP system, for the second-order correction.
+  Eigen::LDLT<lie::Mat6> ldlt_;
+  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, model::kMaxVariables, 6> X_;
+  int free_[model::kMaxVariables] = {};
+  int nfree_ = 0;
+};
+
+}  // namespace slithers::optim::detail
