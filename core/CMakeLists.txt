@@ -1,5 +1,12 @@
 # slithers_core: Lie groups, robot models, kinematics, the per-step planner, paths, metrics.
 # Knows nothing of the network: no gRPC, no Protobuf (CI greps for them).
+#   include/slithers/core/  lie/, model/ (models, URDF import), kinematics/, optim/ (step.hpp the
+#                           state and step data, options.hpp the options and resolve(),
+#                           planner.hpp the step planner and run()), path/, metrics/, io/ (files,
+#                           path CSV, trajectory CSV), result.hpp (Error with its field path)
+#   src/                    one source per header; the solver backends (newton_solver.cpp,
+#                           sl2qp_solver.cpp over sqp_common.hpp, nlopt_solver.cpp) share the
+#                           private step problem of planner_problem.hpp
 find_package(fmt REQUIRED)
 
 add_library(slithers_core
@@ -17,7 +24,8 @@ add_library(slithers_core
   src/sl2qp_solver.cpp
   src/step.cpp
   src/trajectory_csv.cpp
-  src/urdf.cpp)
+  src/urdf.cpp
+  src/urdf_parse.cpp)
 add_library(slithers::core ALIAS slithers_core)
 target_include_directories(slithers_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::NLOPT fmt::fmt)
