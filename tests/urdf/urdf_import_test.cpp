@@ -459,7 +459,7 @@ TEST(UrdfImportRejects, OptionErrorsNameTheirFieldTextErrorsNone) {
   auto missing_base = model::load_urdf(kTwoLinks, chain("nope", ""));
   ASSERT_FALSE(missing_base.ok());
   EXPECT_EQ(missing_base.error().field, "base_link");
-  EXPECT_THAT(missing_base.error().message, testing::StartsWith("base_link: no link named 'nope'"));
+  EXPECT_THAT(missing_base.error().message, ::testing::StartsWith("base_link: no link named 'nope'"));
   auto missing_tip = model::load_urdf(kTwoLinks, chain("", "nope"));
   ASSERT_FALSE(missing_tip.ok());
   EXPECT_EQ(missing_tip.error().field, "tip_link");
@@ -468,7 +468,7 @@ TEST(UrdfImportRejects, OptionErrorsNameTheirFieldTextErrorsNone) {
       <limit lower="1" upper="-1" velocity="1" effort="1"/></joint></robot>)", {});
   ASSERT_FALSE(bad_limits.ok());
   EXPECT_EQ(bad_limits.error().field, "");
-  EXPECT_THAT(bad_limits.error().message, testing::StartsWith("urdf: joint 'j'"));
+  EXPECT_THAT(bad_limits.error().message, ::testing::StartsWith("urdf: joint 'j'"));
 }
 
 TEST(UrdfImportRejects, BaseVelocityCountMismatch) {
