@@ -1,6 +1,7 @@
 # slithers_proto: the generated Protobuf + gRPC code of proto/slithers/v1/*.proto (no warning
-# flags: generated code is not ours). slithers_convert: proto <-> core conversion and validation,
-# shared by the server and the client.
+# flags: generated code is not ours). slithers_convert (convert/): proto <-> core conversion (message
+# shape; core checks values), the status mapping and the protocol constants, shared by the server
+# and the client.
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 
