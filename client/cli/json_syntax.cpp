@@ -121,53 +121,40 @@ class Checker {
     return fail_bool("unterminated string");
   }
   bool object(int depth) {
-    ++i_;
-    skip_ws();
-    if (i_ < s_.size() && s_[i_] == '}') {
-      ++i_;
-      return true;
-    }
-    for (;;) {
-      skip_ws();
+    return sequence('}', "an object", [&] {
       if (i_ >= s_.size() || s_[i_] != '"') return fail_bool("expected a field name in double quotes, got " + here());
       if (!string()) return false;
       skip_ws();
       if (i_ >= s_.size() || s_[i_] != ':') return fail_bool("expected ':' after the field name, got " + here());
       ++i_;
       skip_ws();
-      if (!value(depth + 1)) return false;
-      skip_ws();
-      if (i_ < s_.size() && s_[i_] == ',') {
-        ++i_;
-        continue;
-      }
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return true;
-      }
-      return fail_bool("expected ',' or '}' in an object, got " + here());
-    }
+      return value(depth + 1);
+    });
   }
-  bool array(int depth) {
+  bool array(int depth) { return sequence(']', "an array", [&] { return value(depth + 1); }); }
+  /// The items of an object or array after its opening bracket: none, or `item`s separated by
+  /// ',' up to `close`. `item` starts at a non-space character.
+  template <typename Item>
+  bool sequence(char close, const char* kind, Item&& item) {
     ++i_;
     skip_ws();
-    if (i_ < s_.size() && s_[i_] == ']') {
+    if (i_ < s_.size() && s_[i_] == close) {
       ++i_;
       return true;
     }
     for (;;) {
       skip_ws();
-      if (!value(depth + 1)) return false;
+      if (!item()) return false;
       skip_ws();
       if (i_ < s_.size() && s_[i_] == ',') {
         ++i_;
         continue;
       }
-      if (i_ < s_.size() && s_[i_] == ']') {
+      if (i_ < s_.size() && s_[i_] == close) {
         ++i_;
         return true;
       }
-      return fail_bool("expected ',' or ']' in an array, got " + here());
+      return fail_bool(std::string("expected ',' or '") + close + "' in " + kind + ", got " + here());
     }
   }
 
