@@ -6,9 +6,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -161,8 +163,26 @@ TEST_F(FileTest, MissingDirectoryIsInternalWithErrno) {
 
 TEST_F(FileTest, UnwritableDirectoryIsInternal) {
   fs::permissions(dir_, fs::perms::owner_read | fs::perms::owner_exec);
-  if (::access(dir_.c_str(), W_OK) == 0) GTEST_SKIP() << "running with permission to write anywhere (root)";
-  EXPECT_TRUE(write_fails_with(file("out.txt"), EACCES));
+  const std::string path = file("out.txt");
+  if (::geteuid() != 0) {
+    EXPECT_TRUE(write_fails_with(path, EACCES));
+  } else {
+    // Root may write anywhere: the write is tried by a child that has dropped to nobody, for
+    // whom the directory (root's, r-x for its owner only) is closed.
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0) << std::strerror(errno);
+    if (child == 0) {
+      constexpr uid_t kNobody = 65534;
+      if (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) ::_exit(2);
+      const auto r = write_fails_with(path, EACCES);
+      if (!r) std::fprintf(stderr, "%s\n", r.message());
+      ::_exit(r ? 0 : 1);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "1: the write did not fail with EACCES as nobody; 2: could not drop to nobody";
+  }
   EXPECT_TRUE(entries().empty());
 }
 
