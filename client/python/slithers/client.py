@@ -14,6 +14,7 @@ import numpy as np
 from google.protobuf import json_format
 
 from . import _health_pb2 as health_pb
+from ._credentials import _pem, _token_from_file
 from .errors import Error, Internal, InvalidArgument, NotFound, from_rpc_error
 from .paths import GENERATORS, read_path_csv
 from .results import PlanResult, Step, Summary
@@ -176,36 +177,6 @@ def _read_text(value: Union[str, bytes, "os.PathLike[str]"], what: str, looks_in
             return f.read()
     except OSError as e:
         raise NotFound(f"{what}: cannot read '{os.fspath(value)}': {e.strerror}") from None
-
-
-def _pem(value: Optional[Union[str, bytes, "os.PathLike[str]"]], what: str) -> Optional[bytes]:
-    """PEM bytes as given, or read from the file named by a str / path."""
-    if value is None:
-        return None
-    if isinstance(value, bytes):
-        data = value
-    else:
-        try:
-            with open(value, "rb") as f:
-                data = f.read()
-        except OSError as e:
-            raise InvalidArgument(f"{what}: cannot read '{os.fspath(value)}': {e.strerror}") from None
-    if b"-----BEGIN " not in data:
-        raise InvalidArgument(f"{what}: not a PEM file (no '-----BEGIN' line)")
-    return data
-
-
-def _token_from_file(path: PathLike) -> str:
-    """The first line that is neither blank nor a '#' comment; its first field (as the CLI)."""
-    try:
-        with open(path, "r", encoding="utf-8") as f:
-            for line in f:
-                line = line.strip()
-                if line and not line.startswith("#"):
-                    return line.split()[0]
-    except OSError as e:
-        raise InvalidArgument(f"token_file: cannot read '{os.fspath(path)}': {e.strerror}") from None
-    raise InvalidArgument(f"token_file: '{os.fspath(path)}' holds no token")
 
 
 def _replica(call: Any) -> str:
