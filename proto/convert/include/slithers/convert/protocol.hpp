@@ -1,8 +1,9 @@
 #pragma once
 /// @file protocol.hpp
 /// The conventions of the slithers.v1 service that travel outside its messages: the metadata
-/// keys and the bearer-token rule. One home for the server and the C++ client (the Python client,
-/// client/python/slithers/client.py, follows the same rules).
+/// keys and the bearer-token rule. One home for the server and the C++ client (the Python client
+/// follows the same rules: the token in client/python/slithers/client.py, the replica key in
+/// _streams.py).
 
 #include <cstddef>
 #include <string>
