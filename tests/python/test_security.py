@@ -132,6 +132,9 @@ def test_tokens(start_server, tmp_path: Path) -> None:
         writer.delete_robot("py_secure")
     with pytest.raises(slithers.InvalidArgument):
         slithers.Client(srv.target, token="has a space")
+    # The C++ rule (convert/protocol.hpp): printable ASCII 0x21-0x7e only, so no accented letter.
+    with pytest.raises(slithers.InvalidArgument):
+        slithers.Client(srv.target, token="caf\u00e9-token-0123456789")
 
 
 def test_tokens_scope_all_over_tls(start_server, pki: Pki, tmp_path: Path) -> None:

@@ -99,7 +99,7 @@ class Client:
             raise InvalidArgument("token and token_file: give one of them")
         if token_file is not None:
             token = _token_from_file(token_file)
-        if token is not None and (not token or any(c.isspace() or not c.isprintable() for c in token)):
+        if token is not None and (not token or any(not '!' <= c <= '~' for c in token)):
             raise InvalidArgument("token: printable ASCII without spaces expected")
         self.target = target
         self.timeout = timeout
