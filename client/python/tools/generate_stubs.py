@@ -4,7 +4,7 @@
 Uses the system `protoc` (Debian protobuf-compiler) and `grpc_python_plugin` (Debian
 protobuf-compiler-grpc); Debian's python3-grpc-tools bundles a protoc too old for proto3
 `optional` fields. The stubs are checked in so that the package works from the source tree and
-installs offline without a compiler; tests/python/test_stubs.py runs this script with --check and
+installs offline without a compiler; tests/python/test_package.py runs this script with --check and
 fails when they differ from what the proto generates.
 
     client/python/tools/generate_stubs.py            # regenerate in place
