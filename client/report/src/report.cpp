@@ -202,6 +202,17 @@ void section_path(std::ostream& out, const Page& p) {
   out << "</div></section>\n";
 }
 
+/// One tracking-error plot. Position and rotation are drawn alike so that the two read side by
+/// side: same x axis, same steady-state line, same y scale variant.
+void error_figure(std::ostream& out, const Page& p, bool log, const std::string& id, std::string title,
+                  std::string y_title, svg::Series s, const std::string& caption) {
+  svg::Figure f = base_figure(p, id + (log ? "-log" : "-lin"), std::move(title), "t (s)", std::move(y_title));
+  f.log_y = log;
+  f.series.push_back(std::move(s));
+  f.vlines.push_back({p.m.steady_start, "steady state \u2192"});
+  out << figure(f, caption + (log ? " Zero is drawn on the bottom edge." : ""));
+}
+
 void section_errors(std::ostream& out, const Page& p) {
   const Columns& c = p.c;
   out << "<section id=\"errors\"><h2>Tracking error</h2>"
@@ -209,25 +220,12 @@ void section_errors(std::ostream& out, const Page& p) {
       << (p.settings.log_errors ? " checked" : "") << "><label for=\"errors-log\">log scale</label>";
   for (const bool log : {true, false}) {
     out << "<div class=\"grid " << (log ? "variant-log" : "variant-lin") << "\">";
-    const std::string suffix = log ? "-log" : "-lin";
-    {
-      svg::Figure f = base_figure(p, "fig-pos-err" + suffix, "Position error over time", "t (s)",
-                                  "position error (m)");
-      f.log_y = log;
-      f.series.push_back(series("\u2016t_goal \u2212 t_ee\u2016", "pos-err", 0, c.t, c.pos_err));
-      f.vlines.push_back({p.m.steady_start, "steady state \u2192"});
-      out << figure(f, std::string("Euclidean distance between goal and reached position.") +
-                           (log ? " Zero is drawn on the bottom edge." : ""));
-    }
-    {
-      svg::Figure f = base_figure(p, "fig-rot-err" + suffix, "Rotation error over time", "t (s)",
-                                  "rotation error (rad)");
-      f.log_y = log;
-      f.series.push_back(series("\u2016Log(R_goal\u1d40 R_ee)\u2016", "rot-err", 1, c.t, c.rot_err));
-      f.vlines.push_back({p.m.steady_start, "steady state \u2192"});
-      out << figure(f, std::string("Geodesic angle between goal and reached orientation.") +
-                           (log ? " Zero is drawn on the bottom edge." : ""));
-    }
+    error_figure(out, p, log, "fig-pos-err", "Position error over time", "position error (m)",
+                 series("\u2016t_goal \u2212 t_ee\u2016", "pos-err", 0, c.t, c.pos_err),
+                 "Euclidean distance between goal and reached position.");
+    error_figure(out, p, log, "fig-rot-err", "Rotation error over time", "rotation error (rad)",
+                 series("\u2016Log(R_goal\u1d40 R_ee)\u2016", "rot-err", 1, c.t, c.rot_err),
+                 "Geodesic angle between goal and reached orientation.");
     out << "</div>";
   }
   out << "</section>\n";
