@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <ostream>
 #include <sstream>
 
 namespace slithers::report::svg {
@@ -345,46 +346,71 @@ std::string marker(const Marker& m, const Scale& x, const Scale& y) {
   return out.str();
 }
 
-std::string x_axis(const Scale& x, const Box& box, std::string_view title, int target) {
+namespace {
+
+/// What sets the two axes apart. They are one drawing transposed: "along" is a pixel position on
+/// the axis (x for the x axis, y for the y axis), "across" the other coordinate.
+struct AxisSide {
+  std::string_view css_class;         ///< "x-axis" or "y-axis"
+  bool vertical = false;              ///< the y axis
+  double tick_from = 0.0, tick_to = 0.0;  ///< tick marks, across: outside the box edge
+  double label = 0.0;                 ///< tick labels' anchor, across
+  std::string_view label_attributes;  ///< written after the label's x and y
+};
+
+/// <line> from (along1, across1) to (along2, across2), written x1 x2 y1 y2.
+void axis_line(std::ostream& out, std::string_view css_class, bool vertical, double along1, double along2,
+               double across1, double across2) {
+  out << "<line class=\"" << css_class << "\" x1=\"" << coord(vertical ? across1 : along1) << "\" x2=\""
+      << coord(vertical ? across2 : along2) << "\" y1=\"" << coord(vertical ? along1 : across1) << "\" y2=\""
+      << coord(vertical ? along2 : across2) << "\"/>";
+}
+
+/// Per tick a grid line across the box, a mark and a label; then the axis line on the box edge
+/// (bottom or left) and `title_markup`.
+std::string axis(const Scale& scale, const Box& box, const AxisSide& side, int target,
+                 const std::string& title_markup) {
+  const bool v = side.vertical;
+  const double across_from = v ? box.left : box.top, across_to = v ? box.right() : box.bottom();
+  const double along_from = v ? box.top : box.left, along_to = v ? box.bottom() : box.right();
+  const double edge = v ? box.left : box.bottom();
   std::ostringstream out;
-  out << "<g class=\"axis x-axis\" font-size=\"" << coord(kFontSize) << "\">";
-  for (const double t : x.ticks(target)) {
-    const std::string px = coord(x(t));
-    out << "<line class=\"grid\" x1=\"" << px << "\" x2=\"" << px << "\" y1=\"" << coord(box.top)
-        << "\" y2=\"" << coord(box.bottom()) << "\"/>";
-    out << "<line class=\"tick\" x1=\"" << px << "\" x2=\"" << px << "\" y1=\"" << coord(box.bottom())
-        << "\" y2=\"" << coord(box.bottom() + 5.0) << "\"/>";
-    out << "<text class=\"tick-label\" x=\"" << px << "\" y=\"" << coord(box.bottom() + 19.0)
-        << "\" text-anchor=\"middle\">" << x.label(t, target) << "</text>";
+  out << "<g class=\"axis " << side.css_class << "\" font-size=\"" << coord(kFontSize) << "\">";
+  for (const double t : scale.ticks(target)) {
+    const double at = scale(t);
+    axis_line(out, "grid", v, at, at, across_from, across_to);
+    axis_line(out, "tick", v, at, at, side.tick_from, side.tick_to);
+    out << "<text class=\"tick-label\" x=\"" << coord(v ? side.label : at) << "\" y=\""
+        << coord(v ? at : side.label) << "\"" << side.label_attributes << ">" << scale.label(t, target)
+        << "</text>";
   }
-  out << "<line class=\"domain\" x1=\"" << coord(box.left) << "\" x2=\"" << coord(box.right())
-      << "\" y1=\"" << coord(box.bottom()) << "\" y2=\"" << coord(box.bottom()) << "\"/>";
-  out << "<text class=\"axis-title\" x=\"" << coord(box.left + box.width / 2.0) << "\" y=\""
-      << coord(box.bottom() + 38.0) << "\" text-anchor=\"middle\">" << escape(title) << "</text>";
-  out << "</g>";
+  axis_line(out, "domain", v, along_from, along_to, edge, edge);
+  out << title_markup << "</g>";
   return out.str();
 }
 
+}  // namespace
+
+std::string x_axis(const Scale& x, const Box& box, std::string_view title, int target) {
+  std::ostringstream t;
+  t << "<text class=\"axis-title\" x=\"" << coord(box.left + box.width / 2.0) << "\" y=\""
+    << coord(box.bottom() + 38.0) << "\" text-anchor=\"middle\">" << escape(title) << "</text>";
+  return axis(x, box,
+              {.css_class = "x-axis", .vertical = false, .tick_from = box.bottom(), .tick_to = box.bottom() + 5.0,
+               .label = box.bottom() + 19.0, .label_attributes = " text-anchor=\"middle\""},
+              target, t.str());
+}
+
 std::string y_axis(const Scale& y, const Box& box, std::string_view title, int target) {
-  std::ostringstream out;
-  out << "<g class=\"axis y-axis\" font-size=\"" << coord(kFontSize) << "\">";
-  for (const double t : y.ticks(target)) {
-    const std::string py = coord(y(t));
-    out << "<line class=\"grid\" x1=\"" << coord(box.left) << "\" x2=\"" << coord(box.right())
-        << "\" y1=\"" << py << "\" y2=\"" << py << "\"/>";
-    out << "<line class=\"tick\" x1=\"" << coord(box.left - 5.0) << "\" x2=\"" << coord(box.left)
-        << "\" y1=\"" << py << "\" y2=\"" << py << "\"/>";
-    out << "<text class=\"tick-label\" x=\"" << coord(box.left - 8.0) << "\" y=\"" << py
-        << "\" dy=\"0.35em\" text-anchor=\"end\">" << y.label(t, target) << "</text>";
-  }
-  out << "<line class=\"domain\" x1=\"" << coord(box.left) << "\" x2=\"" << coord(box.left)
-      << "\" y1=\"" << coord(box.top) << "\" y2=\"" << coord(box.bottom()) << "\"/>";
   const double tx = box.left - 60.0, ty = box.top + box.height / 2.0;
-  out << "<text class=\"axis-title\" x=\"" << coord(tx) << "\" y=\"" << coord(ty)
-      << "\" text-anchor=\"middle\" transform=\"rotate(-90 " << coord(tx) << ' ' << coord(ty) << ")\">"
-      << escape(title) << "</text>";
-  out << "</g>";
-  return out.str();
+  std::ostringstream t;
+  t << "<text class=\"axis-title\" x=\"" << coord(tx) << "\" y=\"" << coord(ty)
+    << "\" text-anchor=\"middle\" transform=\"rotate(-90 " << coord(tx) << ' ' << coord(ty) << ")\">"
+    << escape(title) << "</text>";
+  return axis(y, box,
+              {.css_class = "y-axis", .vertical = true, .tick_from = box.left - 5.0, .tick_to = box.left,
+               .label = box.left - 8.0, .label_attributes = " dy=\"0.35em\" text-anchor=\"end\""},
+              target, t.str());
 }
 
 namespace {
