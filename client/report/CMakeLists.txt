@@ -2,6 +2,9 @@
 # planner settings). Links only slithers_core: no gRPC, no Protobuf, no plotting stack.
 add_library(slithers_report
   src/report.cpp
+  src/page_data.cpp
+  src/figures.cpp
+  src/tables.cpp
   src/svg.cpp)
 add_library(slithers::report ALIAS slithers_report)
 target_include_directories(slithers_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
