@@ -5,7 +5,9 @@ add_library(slithers_report
   src/page_data.cpp
   src/figures.cpp
   src/tables.cpp
-  src/svg.cpp)
+  src/svg.cpp
+  src/svg_axes.cpp
+  src/svg_marks.cpp)
 add_library(slithers::report ALIAS slithers_report)
 target_include_directories(slithers_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slithers_report PUBLIC slithers::core)
