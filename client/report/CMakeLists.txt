@@ -1,5 +1,9 @@
 # slithers_report: the self-contained HTML report of a plan (inline SVG figures, Table I metrics,
 # planner settings). Links only slithers_core: no gRPC, no Protobuf, no plotting stack.
+# The page: report.cpp assembles it (entry points), page_data.cpp checks the input and lays out the
+# columns, figures.cpp and tables.cpp draw the sections (shared in src/page.hpp). The plots (svg.hpp):
+# svg.cpp text formats and the figure, svg_axes.cpp ticks, scales and axes, svg_marks.cpp lines,
+# markers and the legend (shared in src/svg_detail.hpp).
 add_library(slithers_report
   src/report.cpp
   src/page_data.cpp
