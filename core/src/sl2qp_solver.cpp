@@ -60,21 +60,13 @@ class Solver : SqpSolverBase {
   SolveOutcome run(const VecN& u0) {
     SolveOutcome out;
     VecN u = p_.clamp(u0);
-    lie::Vec6 y = z0_.allFinite() && z0_.norm() <= 1.0 ? z0_ : lie::Vec6::Zero();
+    lie::Vec6 y = initial_multiplier();
     out.status = StepStatus::kMaxIterations;
     double radius = kTrustRadius;
     bool best_effort = false;  // the last subproblem was in the best-effort regime
     for (int it = 0; it < p_.max_iterations; ++it) {
       out.iterations = it + 1;
-      evaluate(u);
-      if (!c_.allFinite() || !Jc_.allFinite()) {
-        out.status = StepStatus::kFailed;
-        break;
-      }
-      if (e_.lpNorm<Eigen::Infinity>() <= p_.tolerance) {
-        out.status = StepStatus::kConverged;
-        break;
-      }
+      if (finished_at(u, out)) break;
       const VecN g = p_.grad_f(u);
       const VecN hf = p_.hess_f(u);
       const double cn = c_.norm();

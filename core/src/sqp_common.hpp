@@ -34,6 +34,26 @@ class SqpSolverBase {
     Jc_ = p_.weights.asDiagonal() * J_;
   }
 
+  /// The warm start of the multiplier: the previous step's, where it is a valid subgradient.
+  lie::Vec6 initial_multiplier() const {
+    return z0_.allFinite() && z0_.norm() <= 1.0 ? z0_ : lie::Vec6::Zero();
+  }
+
+  /// Evaluates at u; true when the iteration ends there, with out.status set: kFailed for a
+  /// non-finite evaluation, kConverged for a pose error within tolerance.
+  bool finished_at(const VecN& u, SolveOutcome& out) {
+    evaluate(u);
+    if (!c_.allFinite() || !Jc_.allFinite()) {
+      out.status = StepStatus::kFailed;
+      return true;
+    }
+    if (e_.lpNorm<Eigen::Infinity>() <= p_.tolerance) {
+      out.status = StepStatus::kConverged;
+      return true;
+    }
+    return false;
+  }
+
   double merit(const VecN& u) const { return p_.f(u) + (p_.weights.asDiagonal() * p_.error(u)).norm(); }
 
   /// Armijo backtracking on phi. For a full SQP step that phi rejects (the Maratos effect: the
