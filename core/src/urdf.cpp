@@ -31,25 +31,20 @@
 #include <utility>
 #include <vector>
 
-#ifdef SLITHERS_HAVE_URDFDOM
 #include "urdf_parse.hpp"
-#endif
 
 namespace slithers::model {
 
 namespace {
 
 bool looks_like_xml(std::string_view text) {
-  constexpr std::string_view kBom = "\xEF\xBB\xBF";  // UTF-8 byte order mark
-  if (text.substr(0, kBom.size()) == kBom) text.remove_prefix(kBom.size());
+  if (text.substr(0, detail::kUtf8Bom.size()) == detail::kUtf8Bom) text.remove_prefix(detail::kUtf8Bom.size());
   for (const char c : text) {
     if (std::isspace(static_cast<unsigned char>(c)) != 0) continue;
     return c == '<';
   }
   return false;
 }
-
-#ifdef SLITHERS_HAVE_URDFDOM
 
 const char* joint_type_name(int type) {
   switch (type) {
@@ -318,8 +313,6 @@ Result<RobotModel> import(const urdf::ModelInterface& urdf_model, const UrdfImpo
   return model;
 }
 
-#endif  // SLITHERS_HAVE_URDFDOM
-
 }  // namespace
 
 Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& options) {
@@ -329,7 +322,6 @@ Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& opt
     }
     return invalid_argument("urdf: expected URDF XML text, starting with '<'");
   }
-#ifdef SLITHERS_HAVE_URDFDOM
   auto parsed = detail::parse_urdf_xml(std::string(urdf));
   if (!parsed.ok()) return std::move(parsed).error();
   auto result = import(*parsed.value(), options);
@@ -339,10 +331,6 @@ Result<RobotModel> load_urdf(std::string_view urdf, const UrdfImportOptions& opt
     if (entry.second) entry.second->child_links.clear();
   }
   return result;
-#else
-  (void)options;
-  return Error{Code::kFailedPrecondition, "urdf: this build of slithers has no URDF support (urdfdom not found)"};
-#endif
 }
 
 Result<RobotModel> load_urdf_file(const std::string& path, const UrdfImportOptions& options) {

@@ -31,7 +31,7 @@ struct UrdfImportOptions {
 /// Imports the URDF XML text `urdf` (a UTF-8 byte order mark and white space may precede the
 /// first '<'). INVALID_ARGUMENT with a clear message for empty text or text that does not start
 /// with '<', malformed XML, a missing link, a tip not below the base, mimic / floating / planar
-/// joints in the chain; FAILED_PRECONDITION in a build without urdfdom. Reads no file.
+/// joints in the chain. Reads no file.
 /// An error about one of `options`' fields (base_link, tip_link, base_velocity,
 /// base_max_acceleration) names it in Error::field; one about the text has no field and its
 /// message starts with "urdf".
