@@ -151,8 +151,7 @@ def container_env(c):
 class ServerDefault(unittest.TestCase):
     def test_server_sources_default_to_50051(self):
         ports = server_default_ports()
-        if not ports:
-            self.skipTest("server/ has no default address yet")
+        self.assertTrue(ports, "server/ states no default listen address")
         self.assertEqual(set(ports), {PORT}, f"default ports in server/: {ports}")
 
     def test_server_grace_fits_the_pod_grace_period(self):
@@ -162,8 +161,7 @@ class ServerDefault(unittest.TestCase):
                 if f.endswith((".cpp", ".hpp", ".h")):
                     with open(os.path.join(dirpath, f), encoding="utf-8", errors="replace") as fh:
                         graces.update(float(g) for g in re.findall(r"\bgrace_seconds\s*=\s*([0-9.]+)", fh.read()))
-        if not graces:
-            self.skipTest("server/ states no default grace yet")
+        self.assertTrue(graces, "server/ states no default grace_seconds")
         tgps = pod_spec()["terminationGracePeriodSeconds"]
         self.assertEqual(graces, {float(docker_env(dockerfile()[-1])["SLITHERS_GRACE_SECONDS"])})
         self.assertLess(max(graces), tgps)
@@ -436,8 +434,7 @@ class ConfigMapModels(unittest.TestCase):
                     self.check(v, t, messages, enums, f"{where}.{k}")
 
     def test_each_file_is_a_robot_model_in_protobuf_json(self):
-        if not os.path.exists(os.path.join(SRC, "proto", "slithers", "v1", "planner.proto")):
-            self.skipTest("no proto yet")
+        self.assertTrue(os.path.exists(os.path.join(SRC, "proto", "slithers", "v1", "planner.proto")), "no proto")
         messages, enums = proto_messages()
         cm = one("ConfigMap")
         self.assertTrue(cm["data"])

@@ -10,7 +10,8 @@
 //    read-only while it runs (`nsenter -t PID -m -r mount -o remount,ro,bind`: -r takes the
 //    server's root too, so the path means the same inside a chroot);
 //  - unwritable: the server under uid/gid 65534 (`setpriv`) and a directory chmod 0555.
-// A mechanism that is not available here is a GTEST_SKIP with the reason.
+// A mechanism that is not available here is a test failure with the reason (the test command runs
+// as root on Debian 12, where all three are available), never a skip.
 #include <google/protobuf/util/message_differencer.h>
 #include <fcntl.h>
 #include <grpcpp/grpcpp.h>
@@ -21,6 +22,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "fault_support.hpp"
@@ -128,7 +130,7 @@ void expect_no_temp_files(const std::string& dir) {
 }
 
 TEST(DiskFaults, FullDiskGivesResourceExhaustedAndKeepsServing) {
-  if (const auto why = mount_namespace_unavailable(); !why.empty()) GTEST_SKIP() << why;
+  if (const auto why = mount_namespace_unavailable(); !why.empty()) FAIL() << why;
   ScratchDir scratch;
   const std::string dir = scratch.file("models");
   ASSERT_EQ(::mkdir(dir.c_str(), 0750), 0);
@@ -163,7 +165,7 @@ TEST(DiskFaults, FullDiskGivesResourceExhaustedAndKeepsServing) {
 }
 
 TEST(DiskFaults, ReadOnlyDirectoryGivesFailedPreconditionAndKeepsServing) {
-  if (const auto why = mount_namespace_unavailable(); !why.empty()) GTEST_SKIP() << why;
+  if (const auto why = mount_namespace_unavailable(); !why.empty()) FAIL() << why;
   ScratchDir scratch;
   const std::string dir = scratch.file("models");
   ASSERT_EQ(::mkdir(dir.c_str(), 0750), 0);
@@ -196,20 +198,23 @@ TEST(DiskFaults, ReadOnlyDirectoryGivesFailedPreconditionAndKeepsServing) {
 
 TEST(DiskFaults, UnwritableDirectoryForAnUnprivilegedServer) {
   const auto probe = run({"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "true"});
-  if (probe.exit_code != 0) GTEST_SKIP() << "setpriv not usable: " << probe.output;
+  ASSERT_EQ(probe.exit_code, 0) << "setpriv not usable: " << probe.output;
   ScratchDir scratch;
-  // The unprivileged server must reach its binary and the directory.
-  const auto can_exec = run({"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", SLITHERS_SERVER_BIN,
-                             "--help"});
-  if (can_exec.exit_code != 0) GTEST_SKIP() << "uid 65534 cannot run " << SLITHERS_SERVER_BIN << ": " << can_exec.output;
   ASSERT_EQ(::chmod(scratch.path().c_str(), 0755), 0);
+  // The unprivileged server runs a copy of the binary in the scratch directory: the build tree
+  // may be where uid 65534 cannot reach it (a clone under /root, mode 0700).
+  const std::string binary = scratch.file("slithers-server");
+  std::filesystem::copy_file(SLITHERS_SERVER_BIN, binary);
+  ASSERT_EQ(::chmod(binary.c_str(), 0755), 0);
+  const auto can_exec = run({"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", binary, "--help"});
+  ASSERT_EQ(can_exec.exit_code, 0) << "uid 65534 cannot run " << binary << ": " << can_exec.output;
   const std::string dir = scratch.file("models");
   ASSERT_EQ(::mkdir(dir.c_str(), 0750), 0);
   ASSERT_EQ(::chown(dir.c_str(), 65534, 65534), 0) << std::strerror(errno);
   const std::string logs = scratch.file("logs");
   ASSERT_EQ(::mkdir(logs.c_str(), 0700), 0);
   auto server = Server::start(logs, {"--model-dir", dir},
-                              {"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"});
+                              {"setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"}, binary);
   Client c(server.address());
   const auto a = variant("kept", 1);
   ASSERT_TRUE(c.put(a).ok()) << server.log();

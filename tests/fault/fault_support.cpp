@@ -108,14 +108,15 @@ int Process::stop(int sig, std::chrono::seconds timeout) {
 }
 
 Server Server::start(const std::string& log_dir, const std::vector<std::string>& flags,
-                     const std::vector<std::string>& wrapper) {
+                     const std::vector<std::string>& wrapper, const std::string& binary) {
   static int counter = 0;
   Server s;
   const std::string stem = log_dir + "/server" + std::to_string(counter++);
   s.out_ = stem + ".out";
   s.err_ = stem + ".err";
   std::vector<std::string> argv = wrapper;
-  for (const char* a : {SLITHERS_SERVER_BIN, "--listen", "127.0.0.1:0", "--grace-seconds", "1", "--replica-id", "fault"}) {
+  argv.push_back(binary);
+  for (const char* a : {"--listen", "127.0.0.1:0", "--grace-seconds", "1", "--replica-id", "fault"}) {
     argv.emplace_back(a);
   }
   // Quiet unless the test chose a level (a flag may be given once).

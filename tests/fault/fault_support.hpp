@@ -65,8 +65,9 @@ class Server {
   Server& operator=(Server&&) noexcept = default;
   /// Starts and waits (up to 60 s) for "listening on port N" on its stdout. Throws with the
   /// server's stderr if it exits first.
+  /// `binary`: the server executable (default: the build's; a copy where another user must run it).
   static Server start(const std::string& log_dir, const std::vector<std::string>& flags = {},
-                      const std::vector<std::string>& wrapper = {});
+                      const std::vector<std::string>& wrapper = {}, const std::string& binary = SLITHERS_SERVER_BIN);
   int port() const { return port_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   pid_t pid() const { return proc_.pid(); }

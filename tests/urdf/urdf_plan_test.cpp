@@ -44,7 +44,6 @@ TEST(UrdfPlan, PaperPathsWithImportedHuskyMeetBuiltinAccuracy) {
   const model::RobotModel builtin = model::husky_ur5e();
 
   constexpr double kTracking = 1e-5;  // m and rad, largest error after t = 2 s
-  std::string untracked;
   // The Husky's base_link is 0.13228 m above its base_footprint (base_footprint_joint), the
   // ground frame the paper's model is written in. Started at that height, the imported model
   // faces the same geometry as the built-in one, so even the start transient must agree; started
@@ -78,9 +77,12 @@ TEST(UrdfPlan, PaperPathsWithImportedHuskyMeetBuiltinAccuracy) {
               << p->size() << "\n";
     EXPECT_EQ(u.bound_violations, 0u) << name;
     EXPECT_EQ(g.bound_violations, 0u) << name;
+    // The comparison says nothing while the planner itself does not track with the built-in, and
+    // the built-in tracks every generator path after 2 s: not tracking is a failure, not a skip.
     if (b.steady.max_position_error > kTracking || b.steady.max_rotation_error > kTracking) {
-      // The comparison says nothing while the planner itself does not track with the built-in.
-      untracked += " " + name;
+      ADD_FAILURE() << "the planner does not track " << name << " with the built-in husky_ur5e (max error after 2 s "
+                    << b.steady.max_position_error << " m, " << b.steady.max_rotation_error << " rad > " << kTracking
+                    << "), so no accuracy comparison";
       continue;
     }
     // After the start transient the built-in tracks to micrometres (MEASURED.md); so must the
@@ -92,11 +94,6 @@ TEST(UrdfPlan, PaperPathsWithImportedHuskyMeetBuiltinAccuracy) {
     // Same geometry and limits: the whole-path RMSE (dominated by the start transient) agrees too.
     EXPECT_LE(e.whole.position_rmse, 1.5 * b.whole.position_rmse + 1e-3) << name;
     EXPECT_LE(e.whole.rotation_rmse, 1.5 * b.whole.rotation_rmse + 1e-3) << name;
-  }
-  if (!untracked.empty()) {
-    GTEST_SKIP() << "the planner does not track these paths with the built-in husky_ur5e either (max error after "
-                    "2 s > "
-                 << kTracking << "), so no accuracy comparison:" << untracked;
   }
 }
 
