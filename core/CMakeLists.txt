@@ -6,11 +6,13 @@
 #                           path CSV, trajectory CSV), result.hpp (Error with its field path)
 #   src/                    one source per header; the solver backends (newton_solver.cpp,
 #                           sl2qp_solver.cpp over sqp_common.hpp, nlopt_solver.cpp) share the
-#                           private step problem of planner_problem.hpp
+#                           private step problem of planner_problem.hpp; the lookahead solver
+#                           (horizon_solver.cpp) builds on the same kinematics and step box
 find_package(fmt REQUIRED)
 
 add_library(slithers_core
   src/file.cpp
+  src/horizon_solver.cpp
   src/kinematics.cpp
   src/metrics.cpp
   src/model.cpp

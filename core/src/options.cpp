@@ -125,6 +125,11 @@ Result<ResolvedOptions> resolve(const PlannerOptions& in, const model::RobotMode
     return invalid_field("tolerance", fmt::format("must be in [1e-15, 1], got {}", o.tolerance));
   if (o.max_iterations < 1 || o.max_iterations > 100000)
     return invalid_field("max_iterations", fmt::format("must be in [1, 100000], got {}", o.max_iterations));
+  if (o.lookahead < 1 || o.lookahead > kMaxLookahead)
+    return invalid_field("lookahead", fmt::format("must be in [1, {}], got {}", kMaxLookahead, o.lookahead));
+  if (o.lookahead > 1 && o.algorithm != Algorithm::kNewton)
+    return invalid_field("lookahead", fmt::format("lookahead {} needs algorithm newton, got {}", o.lookahead,
+                                                  to_string(o.algorithm)));
   return ResolvedOptions(std::move(o));
 }
 

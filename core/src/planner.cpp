@@ -7,43 +7,12 @@
 #include <chrono>
 #include <cmath>
 
+#include "horizon_solver.hpp"
 #include "planner_problem.hpp"
 
 namespace slithers::optim {
 
 using detail::VecN;
-
-namespace {
-
-/// Per-step box (planner.hpp): the bounds on u(k) given the history.
-struct Box {
-  VecN lower, upper;
-};
-
-}  // namespace
-
-namespace {
-
-/// [lo, hi] intersected with [a, b] (a bound of kind k); if they do not meet, the point of
-/// [lo, hi] nearest [a, b]: the rate bounds of a history outside [a, b] are kept, so the step
-/// moves back towards [a, b] as fast as they allow. klo/khi: which limit made each side.
-void intersect(double& lo, double& hi, LimitKind& klo, LimitKind& khi, double a, double b, LimitKind k) {
-  const double nlo = std::max(lo, a), nhi = std::min(hi, b);
-  if (nlo <= nhi) {
-    if (a > lo) klo = k;
-    if (b < hi) khi = k;
-    lo = nlo;
-    hi = nhi;
-  } else if (a > hi) {
-    lo = hi;
-    klo = khi;
-  } else {
-    hi = lo;
-    khi = klo;
-  }
-}
-
-}  // namespace
 
 struct StepPlanner::Impl {
   std::shared_ptr<const model::RobotModel> model;
@@ -54,45 +23,82 @@ struct StepPlanner::Impl {
   lie::Vec6 multiplier = lie::Vec6::Zero();
   detail::StepProblem problem;
   int step_index = 0;
-  /// Which limit made each side of the last box (bounds()).
-  std::array<LimitKind, model::kMaxVariables> lower_kind{}, upper_kind{};
+  /// The last box (bounds()), with which limit made each side.
+  detail::StepBox box_;
+  /// Lookahead: the last horizon's plan and multipliers (stage 0 applied), the next warm start.
+  detail::HorizonSolution plan;
+  detail::HorizonProblem horizon;
   /// The state the next step starts from was outside its bounds (start or measured state).
   std::vector<StateExcess> pending_excess;
 
-  Box bounds(double h) {
-    const model::RobotModel& m = *model;
-    const int n = m.num_variables(), nb = m.num_base();
-    Box box{VecN(n), VecN(n)};
-    const double hp = h_prev > 0.0 ? h_prev : h;
-    for (int i = 0; i < n; ++i) {
-      const auto& v = m.variables[static_cast<std::size_t>(i)];
-      const double u1 = state.u(i);
-      double lo = -model::kInf, hi = model::kInf;
-      LimitKind& klo = lower_kind[static_cast<std::size_t>(i)];
-      LimitKind& khi = upper_kind[static_cast<std::size_t>(i)];
-      klo = khi = LimitKind::kAcceleration;
-      if (i < nb) {
-        if (std::isfinite(v.max_acceleration)) {
-          lo = u1 - v.max_acceleration * h;
-          hi = u1 + v.max_acceleration * h;
-        }
-        intersect(lo, hi, klo, khi, v.velocity.lower, v.velocity.upper, LimitKind::kVelocity);
-      } else {
-        const double qd1 = (u1 - u2(i)) / hp;  // last joint velocity
-        if (std::isfinite(v.max_acceleration)) {
-          lo = u1 + h * (qd1 - v.max_acceleration * h);
-          hi = u1 + h * (qd1 + v.max_acceleration * h);
-        }
-        intersect(lo, hi, klo, khi, u1 + h * v.velocity.lower, u1 + h * v.velocity.upper, LimitKind::kVelocity);
-        intersect(lo, hi, klo, khi, v.position.lower, v.position.upper, LimitKind::kPosition);
-      }
-      box.lower(i) = lo;
-      box.upper(i) = hi;
-    }
-    return box;
+  /// The per-step box of the next step (planner.hpp "Per-step box"), in `box_`.
+  const detail::StepBox& bounds(double h) {
+    detail::step_box(*model, state.u, u2, h, h_prev > 0.0 ? h_prev : h, box_);
+    return box_;
   }
 
-  StepResult step(const lie::SE3& goal, double t, double h) {
+  /// One lookahead step over `goal` and `ahead` (planner.hpp "Lookahead"), warm-started from the
+  /// last plan shifted by one; `problem` already holds this step's greedy problem (stage 0).
+  detail::SolveOutcome solve_horizon(const lie::SE3& goal, double h, std::span<const path::TimedPose> ahead,
+                                     double t) {
+    detail::HorizonProblem& hp = horizon;
+    hp.model = model.get();
+    hp.error_model = options.error_model;
+    hp.weights = options.lambda_e;
+    hp.world_T_base = state.world_T_base;
+    hp.u1 = state.u;
+    hp.u2 = u2;
+    hp.u3 = u3;
+    hp.h_prev = h_prev > 0.0 ? h_prev : h;
+    hp.wm = options.lambda_v.cwiseProduct(options.lambda_v);
+    hp.wp = options.lambda_p.cwiseProduct(options.lambda_p);
+    hp.posture = options.posture;
+    hp.lambda_j = options.lambda_j;
+    hp.kappa = problem.kappa;
+    hp.soft_lower = problem.soft_lower;
+    hp.soft_upper = problem.soft_upper;
+    hp.tolerance = options.tolerance;
+    hp.max_iterations = options.max_iterations;
+    hp.stages.resize(ahead.size() + 1);
+    double t_before = t;
+    for (std::size_t i = 0; i < hp.stages.size(); ++i) {
+      detail::HorizonStage& s = hp.stages[i];
+      s.world_T_goal = i == 0 ? goal : ahead[i - 1].pose;
+      s.goal_T_world = s.world_T_goal.inverse();
+      if (options.error_model == ErrorModel::kPaper) s.log_goal = s.world_T_goal.log();
+      s.h = i == 0 ? h : ahead[i - 1].t - t_before;
+      if (i > 0) t_before = ahead[i - 1].t;
+    }
+    // Warm start: the last plan shifted by one, extrapolated past its end (base velocities held,
+    // joints at their last velocity); none: the history.
+    detail::HorizonSolution warm;
+    if (!plan.u.empty()) {
+      const int nb = model->num_base();
+      for (std::size_t i = 1; i <= hp.stages.size(); ++i) {
+        const std::size_t last = plan.u.size() - 1;
+        if (i <= last) {
+          warm.u.push_back(plan.u[i]);
+        } else {
+          VecN u = warm.u.empty() ? plan.u[last] : warm.u.back();
+          const VecN& before = warm.u.size() >= 2 ? warm.u[warm.u.size() - 2] : plan.u[last - (last > 0 ? 1 : 0)];
+          u.tail(u.size() - nb) += u.tail(u.size() - nb) - before.tail(u.size() - nb);
+          warm.u.push_back(u);
+        }
+        warm.y.push_back(plan.y[std::min(i, last)]);
+      }
+    } else {
+      warm.y.assign(1, multiplier);
+    }
+    plan = detail::solve_horizon(hp, warm);
+    detail::SolveOutcome out;
+    out.u = plan.u.front();
+    out.multiplier = plan.y.front();
+    out.iterations = plan.iterations;
+    out.status = plan.status;
+    return out;
+  }
+
+  StepResult step(const lie::SE3& goal, double t, double h, std::span<const path::TimedPose> preview) {
     const auto t0 = std::chrono::steady_clock::now();
     const model::RobotModel& m = *model;
     const int n = m.num_variables(), nb = m.num_base();
@@ -102,7 +108,7 @@ struct StepPlanner::Impl {
     p.goal_T_world = goal.inverse();
     if (options.error_model == ErrorModel::kPaper) p.log_goal = goal.log();
     p.dt = h;
-    Box box = bounds(h);
+    const detail::StepBox& box = bounds(h);
     p.lower = box.lower;
     p.upper = box.upper;
     // f(u): motion (u - u1), posture (u - posture) and jerk, all separable quadratics.
@@ -137,12 +143,29 @@ struct StepPlanner::Impl {
         p.soft_upper(i) = options.headroom * v.upper;
       }
     }
-    // Warm start: linear extrapolation of the history.
-    const VecN u0 = p.clamp(2.0 * u1 - u2);
-    detail::SolveOutcome sol = options.algorithm == Algorithm::kNewton
-                                   ? (options.exact_penalty_subproblem ? detail::solve_sl2qp(p, u0, multiplier)
-                                                                       : detail::solve_newton(p, u0, multiplier))
-                                   : detail::solve_nlopt(p, u0, options.algorithm);
+    // The horizon: this goal and the preview's first lookahead - 1 (while their times increase).
+    int stages = 1;
+    if (options.lookahead > 1) {
+      double t_before = t;
+      for (const auto& g : preview) {
+        if (stages >= options.lookahead || !(g.t > t_before) || !std::isfinite(g.t)) break;
+        t_before = g.t;
+        ++stages;
+      }
+    }
+    detail::SolveOutcome sol;
+    if (stages > 1) {
+      sol = solve_horizon(goal, h, preview.first(static_cast<std::size_t>(stages - 1)), t);
+    } else {
+      plan.u.clear();
+      plan.y.clear();
+      // Warm start: linear extrapolation of the history.
+      const VecN u0 = p.clamp(2.0 * u1 - u2);
+      sol = options.algorithm == Algorithm::kNewton
+                ? (options.exact_penalty_subproblem ? detail::solve_sl2qp(p, u0, multiplier)
+                                                    : detail::solve_newton(p, u0, multiplier))
+                : detail::solve_nlopt(p, u0, options.algorithm);
+    }
     if (!sol.u.allFinite() || sol.status == StepStatus::kFailed) {
       sol.u = p.clamp(u1);
       sol.status = StepStatus::kFailed;
@@ -161,12 +184,13 @@ struct StepPlanner::Impl {
     r.rotation_error = lie::so3_angle(goal.rotation(), r.world_T_ee.rotation());
     r.iterations = sol.iterations;
     r.status = sol.status;
+    r.horizon = stages;
     for (int i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
       if (std::isfinite(p.lower(i)) && sol.u(i) <= p.lower(i) + detail::bound_slack(p.lower(i)))
-        r.active_bounds.push_back({i, lower_kind[k], false});
+        r.active_bounds.push_back({i, box.lower_kind[k], false});
       if (std::isfinite(p.upper(i)) && sol.u(i) >= p.upper(i) - detail::bound_slack(p.upper(i)))
-        r.active_bounds.push_back({i, upper_kind[k], true});
+        r.active_bounds.push_back({i, box.upper_kind[k], true});
     }
     r.start_outside = std::move(pending_excess);
     pending_excess.clear();
@@ -226,7 +250,12 @@ StepPlanner StepPlanner::from_checked(std::shared_ptr<const model::RobotModel> m
 }
 
 StepResult StepPlanner::step(const lie::SE3& world_T_goal, double t, double dt) {
-  return impl_->step(world_T_goal, t, dt > 0.0 ? dt : impl_->options.dt);
+  return impl_->step(world_T_goal, t, dt > 0.0 ? dt : impl_->options.dt, {});
+}
+
+StepResult StepPlanner::step(const lie::SE3& world_T_goal, double t, double dt,
+                             std::span<const path::TimedPose> preview) {
+  return impl_->step(world_T_goal, t, dt > 0.0 ? dt : impl_->options.dt, preview);
 }
 
 Status StepPlanner::set_measured_state(const State& measured) {
@@ -255,7 +284,8 @@ double step_duration(const path::Path& path, std::size_t i, double first_dt) {
 PlanSummary run(StepPlanner& planner, const path::Path& path, const StepCallback& on_step) {
   PlanSummary summary;
   for (std::size_t i = 0; i < path.size(); ++i) {
-    const StepResult r = planner.step(path[i].pose, path[i].t, step_duration(path, i, planner.options().dt));
+    const StepResult r = planner.step(path[i].pose, path[i].t, step_duration(path, i, planner.options().dt),
+                                      std::span<const path::TimedPose>(path).subspan(i + 1));
     ++summary.steps_solved;
     if (on_step && !on_step(r)) {
       summary.cancelled = true;

@@ -79,7 +79,18 @@ struct PlannerOptions {
   /// steady state with a joint jerk of 5.45 rad/s^3 (limit 5) and a 2.5x median step time, so it
   /// is not the default yet (tests/bench/core/step_stats paper --sl2qp).
   bool exact_penalty_subproblem = false;
+  /// Lookahead (receding horizon), in steps, 1 <= lookahead <= kMaxLookahead. 1 (default): the
+  /// greedy step, each step optimising only its own goal. N > 1: step k optimises u(k), ...,
+  /// u(k+N-1) against goals k ... k+N-1 with the same per-step terms and the same per-step box
+  /// chained through the horizon, and applies u(k); the next step starts from that plan shifted
+  /// by one. The horizon is the goals the planner is given ahead of this one (StepPlanner::step's
+  /// preview, the rest of the path in run()): it shrinks near the end of a path. A horizon of one
+  /// goal is the greedy step. Needs algorithm kNewton (planner.hpp "Lookahead").
+  int lookahead = 1;
 };
+
+/// Largest PlannerOptions::lookahead.
+inline constexpr int kMaxLookahead = 100;
 
 /// Options checked against one model with every default filled: what a StepPlanner runs with.
 /// Only resolve() makes one, so a holder (the server's request, StepPlanner::create) need not

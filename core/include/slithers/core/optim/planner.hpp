@@ -36,9 +36,27 @@
 /// If the history itself is outside the bounds (a measured state), the rate bounds are kept and
 /// the position/velocity interval is relaxed towards them: the step moves back inside as fast as
 /// the rate bounds allow (inside at once when they allow it), and the box is never empty.
+///
+/// Lookahead (PlannerOptions::lookahead = N > 1, receding horizon): with the goals ahead known
+/// (step()'s preview), step k solves over u_0 = u(k), ..., u_{M-1}, M = min(N, 1 + preview):
+///
+///   min  sum_i  f_i(u_i; u_{i-1}, u_{i-2}, u_{i-3}) + || W_e e_i(u_i) ||
+///   s.t. u_i in the per-step box of stage i, given u_{i-1}, u_{i-2}
+///
+/// with f_i the greedy step's motion, posture, jerk and headroom terms over the stages (before
+/// stage 0: the history), e_i the pose error against goal k+i with the base integrated through
+/// the stages' base velocities, and the per-step box chained: stage i's velocity and acceleration
+/// bounds are relative to stages i-1 and i-2. It applies u_0 and keeps the rest, shifted by one,
+/// as the next step's warm start. M = 1 is the greedy step itself (same solver, same result).
+/// Solver (horizon_solver.cpp): an augmented Lagrangian of each stage's exact penalty (so a stage
+/// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off), a
+/// projected Gauss-Newton iteration whose iterates satisfy every stage's chained box exactly (a
+/// sequential projection, stage by stage), and Newton steps by a Riccati recursion over the
+/// stages: linear in M, not a dense solve over M n variables.
 
 #include <functional>
 #include <memory>
+#include <span>
 
 #include "slithers/core/lie/se3.hpp"
 #include "slithers/core/model/robot_model.hpp"
@@ -67,6 +85,11 @@ class StepPlanner {
   /// Solves one step towards world_T_goal, reached after `dt` seconds (<= 0: options.dt), and
   /// advances the state. Never throws; a solver failure is reported in the result's status.
   StepResult step(const lie::SE3& world_T_goal, double t, double dt = 0.0);
+  /// The same with the goals after this one (their times after t, increasing): with
+  /// options.lookahead = N > 1 the first N - 1 of them are the horizon (see "Lookahead" above);
+  /// greedy planning (N = 1) ignores them. Step i of the horizon lasts preview[i].t minus the time
+  /// before it; the horizon ends before a preview goal whose time does not increase.
+  StepResult step(const lie::SE3& world_T_goal, double t, double dt, std::span<const path::TimedPose> preview);
 
   /// Replaces the current state with a measured one (closed loop): the next step starts from it.
   /// The measured u replaces the latest sample of the motion/jerk history (it describes the same
@@ -102,7 +125,8 @@ struct PlanSummary {
 double step_duration(const path::Path& path, std::size_t i, double first_dt);
 
 /// The step loop, the one behind plan() and the server's Plan call: steps `planner` through
-/// path in order (step_duration), calling `on_step` after each until it returns false.
+/// path in order (step_duration), calling `on_step` after each until it returns false. Each step
+/// is given the rest of the path as its preview (used with options.lookahead > 1).
 /// `path` must be valid (path::validate). Deterministic: the same input gives the same output
 /// bit for bit.
 PlanSummary run(StepPlanner& planner, const path::Path& path, const StepCallback& on_step);

@@ -76,6 +76,9 @@ struct StepResult {
   int iterations = 0;
   StepStatus status = StepStatus::kConverged;
   double solve_time_us = 0.0;    ///< wall time of the solve (us)
+  /// Steps optimised together for this one (PlannerOptions::lookahead, shorter near the end of
+  /// the known goals); 1 for a greedy step.
+  int horizon = 1;
   /// Variables that ended at a side of this step's box (in variable order); empty when none.
   std::vector<ActiveBound> active_bounds;
   /// The state this step started from was outside its bounds (measured noise, or a start state

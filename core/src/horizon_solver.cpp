@@ -1,0 +1,619 @@
+// The lookahead solver (horizon_solver.hpp): min over U = (u_0, ..., u_{M-1}) of
+//
+//   Phi(U) = sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + ||c_i||,   c_i = W e_i(u_i, base_{i-1}),
+//   u_i in box_i(u_{i-1}, u_{i-2})   (the greedy step's box, chained through the stages).
+//
+// Method.
+//  * Exact penalty: an augmented Lagrangian of each stage's ||c_i|| (the proximal method of
+//    multipliers for a norm; Rockafellar 1976): with y_i in the unit ball,
+//      ||c|| ~ Huber_rho(c + y/rho) = rho/2 ||z||^2 if ||z|| <= 1/rho, ||z|| - 1/(2 rho) else,
+//    whose gradient in c is proj_ball(y + rho c); the update y <- proj_ball(y + rho c) converges
+//    to the exact penalty's minimiser: where a goal is reachable y stays inside the ball and c -> 0
+//    (the regime where the greedy step is exact), where it is not y -> c/||c|| and the stage keeps
+//    its best trade-off. The inner problems are smooth (C1), so one Newton method serves both
+//    regimes and no stage has to choose between an SQP and a penalty branch.
+//  * Chained bounds: projection on the stage variables. project() clamps u_0 into its box, then
+//    u_1 into the box its (clamped) history gives, and so on, so every iterate satisfies every
+//    stage's position, velocity and acceleration bounds exactly (the greedy step's box, its
+//    relaxation of a history outside the bounds included): stage 0, the step that is applied, is
+//    never outside its box, and no penalty parameter trades feasibility for conditioning. A
+//    variable held at a side of its box (Bertsekas' projected Newton: at the side with the
+//    gradient pushing outward) is pinned to that side, which is an affine function of the same
+//    variable at the two stages before (StepBox's derivatives): in the Newton system it becomes
+//    state feedback du_i(j) = G x_i, so the pinned step follows the moving bound.
+//  * Newton system: the stage terms' Gauss-Newton Hessians plus the Lagrangian's second-order
+//    terms by Baker-Campbell-Hausdorff (add_curvature: within a stage's pose chain as in the greedy
+//    solver, and through the base integration; dropped for an iteration where they make a stage's
+//    reduced Hessian indefinite), solved by a Riccati recursion over the
+//    stages with state x_i = [xi_{i-1}; du_{i-1}; du_{i-2} (; du_{i-3} with jerk)]: xi the base
+//    pose perturbation (right, body), propagated by xi_i = Ad(Exp(-V_i h_i)) xi_{i-1} + Jr(V_i h_i)
+//    h_i S du_i^base ([SOLA] Eq. (179)), the others the history the motion, jerk and acceleration
+//    terms need. Cost O(M (nx^2 n + n^3)); a dense Newton over M n variables would be O(M^3 n^3).
+//    The step is globalised by an Armijo search along the projection arc of the augmented merit,
+//    with the greedy solver's per-variable trust radius.
+
+#include "horizon_solver.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sqp_common.hpp"
+
+namespace slithers::optim::detail {
+
+namespace {
+
+/// [lo, hi] intersected with [a, b] (a bound of kind k), as planner.cpp's box always did; if they
+/// do not meet, the point of [lo, hi] nearest [a, b]. d*: each side's derivatives in u1, u2.
+void intersect(double& lo, double& hi, double& dlo1, double& dlo2, double& dhi1, double& dhi2, LimitKind& klo,
+               LimitKind& khi, double a, double b, double da1, double db1, LimitKind k) {
+  const double nlo = std::max(lo, a), nhi = std::min(hi, b);
+  if (nlo <= nhi) {
+    if (a > lo) {
+      klo = k;
+      dlo1 = da1;
+      dlo2 = 0.0;
+    }
+    if (b < hi) {
+      khi = k;
+      dhi1 = db1;
+      dhi2 = 0.0;
+    }
+    lo = nlo;
+    hi = nhi;
+  } else if (a > hi) {
+    lo = hi;
+    klo = khi;
+    dlo1 = dhi1;
+    dlo2 = dhi2;
+  } else {
+    hi = lo;
+    khi = klo;
+    dhi1 = dlo1;
+    dhi2 = dlo2;
+  }
+}
+
+}  // namespace
+
+void step_box(const model::RobotModel& m, const VecN& u1v, const VecN& u2v, double h, double hp, StepBox& box) {
+  const int n = m.num_variables(), nb = m.num_base();
+  box.lower.resize(n);
+  box.upper.resize(n);
+  box.dlower1.resize(n);
+  box.dlower2.resize(n);
+  box.dupper1.resize(n);
+  box.dupper2.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& v = m.variables[static_cast<std::size_t>(i)];
+    const double u1 = u1v(i);
+    double lo = -model::kInf, hi = model::kInf, dl1 = 0.0, dl2 = 0.0, dh1 = 0.0, dh2 = 0.0;
+    LimitKind& klo = box.lower_kind[static_cast<std::size_t>(i)];
+    LimitKind& khi = box.upper_kind[static_cast<std::size_t>(i)];
+    klo = khi = LimitKind::kAcceleration;
+    if (i < nb) {
+      if (std::isfinite(v.max_acceleration)) {
+        lo = u1 - v.max_acceleration * h;
+        hi = u1 + v.max_acceleration * h;
+        dl1 = dh1 = 1.0;
+      }
+      intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, v.velocity.lower, v.velocity.upper, 0.0, 0.0,
+                LimitKind::kVelocity);
+    } else {
+      const double qd1 = (u1 - u2v(i)) / hp;  // last joint velocity
+      if (std::isfinite(v.max_acceleration)) {
+        lo = u1 + h * (qd1 - v.max_acceleration * h);
+        hi = u1 + h * (qd1 + v.max_acceleration * h);
+        dl1 = dh1 = 1.0 + h / hp;
+        dl2 = dh2 = -h / hp;
+      }
+      intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, u1 + h * v.velocity.lower, u1 + h * v.velocity.upper, 1.0,
+                1.0, LimitKind::kVelocity);
+      intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, v.position.lower, v.position.upper, 0.0, 0.0,
+                LimitKind::kPosition);
+    }
+    box.lower(i) = lo;
+    box.upper(i) = hi;
+    box.dlower1(i) = dl1;
+    box.dlower2(i) = dl2;
+    box.dupper1(i) = dh1;
+    box.dupper2(i) = dh2;
+  }
+}
+
+namespace {
+
+using MatX = Eigen::MatrixXd;
+using VecX = Eigen::VectorXd;
+
+/// rho of the augmented Lagrangian of ||c|| (c = W e, so 1/rho = 1e-3 is 40 um at lambda_e = 25):
+/// large enough that one multiplier update shrinks a reachable stage's error by ~1e-6 (the pose
+/// term's curvature rho W^2 |J|^2 ~ 6e5 against f's ~0.1), small enough that the Newton systems
+/// stay well conditioned (~1e7).
+constexpr double kRho = 1e3;
+constexpr int kMaxOuter = 40;
+/// Inner Newton iteration is converged when its step is below this (relative to |U|).
+constexpr double kInnerStep = 1e-11;
+/// Newton steps per iteration at most, each holding the free variables the last one pushed out.
+constexpr int kMaxHoldPasses = 4;
+
+class Horizon {
+ public:
+  explicit Horizon(const HorizonProblem& p)
+      : p_(p),
+        m_(*p.model),
+        n_(p.n()),
+        nb_(m_.num_base()),
+        M_(p.horizon()),
+        nh_(p.lambda_j > 0.0 ? 3 : 2),
+        nx_(6 + nh_ * n_),
+        nz_(nx_ + n_),
+        st_(static_cast<std::size_t>(M_)) {}
+
+  HorizonSolution run(const HorizonSolution& warm) {
+    HorizonSolution out;
+    std::vector<VecN> U(static_cast<std::size_t>(M_));
+    std::vector<lie::Vec6> Y(static_cast<std::size_t>(M_), lie::Vec6::Zero());
+    for (int i = 0; i < M_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
+        U[k] = warm.u[k];
+      else
+        U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
+      if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
+    }
+    project(U);
+    const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
+    for (int outer = 0; outer < kMaxOuter && iterations_ < p_.max_iterations; ++outer) {
+      inner(U, Y);
+      // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
+      double dy = 0.0;
+      rollout(U, [&](int i, const lie::Vec6& c) {
+        auto& y = Y[static_cast<std::size_t>(i)];
+        lie::Vec6 yn = y + kRho * c;
+        if (yn.norm() > 1.0) yn.normalize();
+        dy = std::max(dy, (yn - y).norm());
+        y = yn;
+      });
+      if (dy <= cscale) break;
+    }
+    lie::Vec6 e0 = lie::Vec6::Zero();
+    rollout(U, [&](int i, const lie::Vec6& c) {
+      if (i == 0) e0 = c.cwiseQuotient(p_.weights);
+    });
+    out.iterations = iterations_;
+    if (!e0.allFinite() || failed_)
+      out.status = StepStatus::kFailed;
+    else if (e0.lpNorm<Eigen::Infinity>() <= p_.tolerance)
+      out.status = StepStatus::kConverged;
+    else if (iterations_ >= p_.max_iterations)
+      out.status = StepStatus::kMaxIterations;
+    else
+      out.status = StepStatus::kBestEffort;
+    out.u = std::move(U);
+    out.y = std::move(Y);
+    return out;
+  }
+
+  /// Phi(U) (exact) or its augmented form with multipliers Y.
+  double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y) const {
+    double v = 0.0;
+    rollout(U, [&](int i, const lie::Vec6& c) {
+      v += Y != nullptr ? huber(c, (*Y)[static_cast<std::size_t>(i)]) : c.norm();
+      v += smooth_value(U, i);
+    });
+    return v;
+  }
+
+ private:
+  struct Stage {
+    StepBox box;
+    kinematics::StepKinematics kin;
+    MatX L, A, B, K;  // stage model in z = [x; u], dynamics x' = A x + B u, control law du = k + K x
+    MatX Lc;          // second-order (Lagrangian) part of L, left out when it makes a stage indefinite
+    VecX l, k;
+    Mat6N cols;       // body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n)
+    bool quadratic = false;  // the pose term is in its quadratic (Huber) region
+    lie::Vec6 gc;            // its gradient in c: the multiplier estimate
+    int held[model::kMaxVariables] = {};  // 0 free, 1 at its lower side, 2 at its upper side
+  };
+
+  const VecN& hist(const std::vector<VecN>& U, int i, int s) const {
+    const int j = i - s;
+    if (j >= 0) return U[static_cast<std::size_t>(j)];
+    return j == -1 ? p_.u1 : j == -2 ? p_.u2 : p_.u3;
+  }
+  double hprev(int i) const { return i == 0 ? p_.h_prev : p_.stages[static_cast<std::size_t>(i - 1)].h; }
+  int slot(int s, int j) const { return s == 0 ? nx_ + j : 6 + (s - 1) * n_ + j; }
+
+  lie::Vec6 error_of(int i, const lie::SE3& T, lie::Vec6* log_arg = nullptr) const {
+    const HorizonStage& s = p_.stages[static_cast<std::size_t>(i)];
+    if (p_.error_model == ErrorModel::kGeodesic) {
+      const lie::Vec6 e = (s.goal_T_world * T).log();
+      if (log_arg != nullptr) *log_arg = e;
+      return e;
+    }
+    const lie::Vec6 l = T.log();
+    if (log_arg != nullptr) *log_arg = l;
+    return l - s.log_goal;
+  }
+
+  /// Calls fn(i, c_i) for every stage, integrating the base.
+  template <class Fn>
+  void rollout(const std::vector<VecN>& U, Fn&& fn) const {
+    lie::SE3 base = p_.world_T_base;
+    for (int i = 0; i < M_; ++i) {
+      const VecN& u = U[static_cast<std::size_t>(i)];
+      base = kinematics::advance_base(m_, base, u.head(nb_), p_.stages[static_cast<std::size_t>(i)].h);
+      const lie::SE3 T = base * kinematics::arm_fk(m_, u.tail(n_ - nb_));
+      fn(i, lie::Vec6(p_.weights.cwiseProduct(error_of(i, T))));
+    }
+  }
+
+  static double huber(const lie::Vec6& c, const lie::Vec6& y) {
+    const double nz = (c + y / kRho).norm();
+    return nz <= 1.0 / kRho ? 0.5 * kRho * nz * nz : nz - 0.5 / kRho;
+  }
+
+  /// Calls fn(w, a, r) for each separable term 1/2 w r^2 of stage i and variable j, with
+  /// r = sum_s a[s] u_{i-s}(j) - b: motion, jerk, posture (planner.hpp).
+  template <class Fn>
+  void separable_terms(const std::vector<VecN>& U, int i, int j, Fn&& fn) const {
+    const double u0 = U[static_cast<std::size_t>(i)](j), u1 = hist(U, i, 1)(j), u2 = hist(U, i, 2)(j);
+    const double h = p_.stages[static_cast<std::size_t>(i)].h;
+    const double wm = p_.wm(j), wp = p_.wp(j);
+    fn(wm, std::array<double, 4>{1.0, -1.0, 0.0, 0.0}, u0 - u1);
+    double wj = 0.0;
+    if (p_.lambda_j > 0.0) {
+      if (j < nb_) {  // base velocity: jerk = (u - 2 u1 + u2) / h^2
+        const double s = p_.lambda_j / (h * h);
+        wj = s * s;
+        fn(wj, std::array<double, 4>{1.0, -2.0, 1.0, 0.0}, u0 - 2.0 * u1 + u2);
+      } else {  // joint position: jerk = (q - 3 q1 + 3 q2 - q3) / h^3
+        const double s = p_.lambda_j / (h * h * h);
+        wj = s * s;
+        fn(wj, std::array<double, 4>{1.0, -3.0, 3.0, -1.0}, u0 - 3.0 * u1 + 3.0 * u2 - hist(U, i, 3)(j));
+      }
+    }
+    // The greedy step's floor: a variable with no weight at all keeps a positive curvature.
+    fn(wm + wp + wj < 1e-12 ? 1e-12 : wp, std::array<double, 4>{1.0, 0.0, 0.0, 0.0}, u0 - p_.posture(j));
+  }
+
+  double smooth_value(const std::vector<VecN>& U, int i) const {
+    double v = 0.0;
+    for (int j = 0; j < n_; ++j) separable_terms(U, i, j, [&](double w, const auto&, double r) { v += 0.5 * w * r * r; });
+    if (p_.kappa > 0.0) {
+      const VecN& u = U[static_cast<std::size_t>(i)];
+      const auto over = (u - p_.soft_upper).cwiseMax(0.0).array() + (p_.soft_lower - u).cwiseMax(0.0).array();
+      v += 0.5 * p_.kappa * over.square().sum();
+    }
+    return v;
+  }
+
+  /// Sequential projection: each stage into the box its (projected) history gives.
+  void project(std::vector<VecN>& U) {
+    for (int i = 0; i < M_; ++i) {
+      StepBox& b = st_[static_cast<std::size_t>(i)].box;
+      step_box(m_, hist(U, i, 1), hist(U, i, 2), p_.stages[static_cast<std::size_t>(i)].h, hprev(i), b);
+      VecN& u = U[static_cast<std::size_t>(i)];
+      u = u.cwiseMax(b.lower).cwiseMin(b.upper);
+    }
+  }
+
+  /// Second-order terms of the Lagrangian (sqp_common.hpp add_constraint_curvature): stage i's
+  /// pose chain is T_i = base_{i-1} Exp(xi) Exp(V h) prod Exp(S_j q_j) M, whose body columns in
+  /// chain order are b = [Ad(T^-1 base_{i-1}) e_a (xi); J_b (base, joints)]; by Baker-Campbell-
+  /// Hausdorff e(z + d) ~ e + J d + 1/2 sum_{a<b} [b_a, b_b] d_a d_b, so with the multiplier
+  /// W gc: K_ab = 1/2 (W gc)^T ad(b_a) b_b for a before b in different factors (within one
+  /// exponential, xi-xi and base-base, the term is O(h^2) and left out, as in the greedy step).
+  /// The dynamics xi_i = Ad xi_{i-1} + B du + 1/2 [Ad xi_{i-1}, B du] contribute
+  /// 1/2 lambda_xi^T [Ad e_a, B e_b] with lambda_xi the cost-to-go's gradient in xi_i.
+  void add_curvature(Stage& st, const VecX& lambda_next) const {
+    st.Lc.setZero(nz_, nz_);
+    const auto index = [&](int c) { return c < 6 ? c : nx_ + (c - 6); };
+    const auto add = [&](int a, int b, double k) {
+      st.Lc(index(a), index(b)) += k;
+      st.Lc(index(b), index(a)) += k;
+    };
+    if (st.quadratic) {
+      const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
+      const int first_joint = 6 + nb_;
+      for (int a = 0; a < 6 + n_; ++a) {
+        // b starts after a's own exponential: xi (0..5), base (6..6+nb-1), each joint alone.
+        const int b0 = a < 6 ? 6 : a < first_joint ? first_joint : a + 1;
+        const lie::Vec6 ba = st.cols.col(a);
+        for (int b = b0; b < 6 + n_; ++b) add(a, b, 0.5 * wy.dot(lie::ad(ba) * st.cols.col(b)));
+      }
+    }
+    if (nb_ > 0) {
+      const lie::Vec6 lx = lambda_next.head<6>();
+      for (int a = 0; a < 6; ++a) {
+        const lie::Vec6 aa = st.A.block<6, 1>(0, a);
+        for (int b = 0; b < nb_; ++b) add(a, 6 + b, 0.5 * lx.dot(lie::ad(aa) * st.B.block<6, 1>(0, b)));
+      }
+    }
+  }
+
+  /// Stage models (gradient l, Gauss-Newton Hessian L in z = [x; u]) and dynamics at U.
+  void linearize(const std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
+    lie::SE3 base = p_.world_T_base;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> C(6, nz_);
+    for (int i = 0; i < M_; ++i) {
+      Stage& st = st_[static_cast<std::size_t>(i)];
+      const double h = p_.stages[static_cast<std::size_t>(i)].h;
+      const VecN& u = U[static_cast<std::size_t>(i)];
+      kinematics::step_fk_jacobian(m_, base, u, h, st.kin);
+      lie::Vec6 log_arg;
+      const lie::Vec6 e = error_of(i, st.kin.world_T_ee, &log_arg);
+      const lie::Vec6 c = p_.weights.cwiseProduct(e);
+      const lie::Mat6 E = p_.weights.asDiagonal() * lie::se3_right_jacobian_inv(log_arg);
+      // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
+      // = T Exp(Ad(T^-1 base) xi).
+      C.setZero();
+      C.leftCols<6>() = E * (st.kin.world_T_ee.inverse() * base).adjoint();
+      C.rightCols(n_) = E * st.kin.J_body;
+      // Huber: gradient gc = proj_ball(y + rho c) in c, Hessian Hc.
+      const lie::Vec6 z = c + Y[static_cast<std::size_t>(i)] / kRho;
+      const double nzn = z.norm();
+      lie::Vec6 gc;
+      lie::Mat6 Hc;
+      const bool quadratic = nzn <= 1.0 / kRho;
+      if (quadratic) {
+        gc = kRho * z;
+        Hc = kRho * lie::Mat6::Identity();
+      } else {
+        // The norm's linear region: the majoriser ||z||^2 / (2 |z_k|) + |z_k| / 2 of ||z|| at z_k
+        // (iteratively reweighted least squares) instead of the norm's own Gauss-Newton Hessian
+        // (I - z^ z^T) / |z|, which has no curvature along z and so lets f alone size the step
+        // towards the goal (measured: 2-3x the iterations on the start transient and at jumps).
+        gc = z / nzn;
+        Hc = lie::Mat6::Identity() / nzn;
+      }
+      st.l.noalias() = C.transpose() * gc;
+      st.L.noalias() = C.transpose() * (Hc * C);
+      st.quadratic = quadratic;
+      st.gc = gc;
+      st.cols.resize(6, 6 + n_);
+      st.cols.leftCols<6>() = (st.kin.world_T_ee.inverse() * base).adjoint();
+      st.cols.rightCols(n_) = st.kin.J_body;
+      for (int j = 0; j < n_; ++j) {
+        separable_terms(U, i, j, [&](double w, const std::array<double, 4>& a, double r) {
+          for (int s = 0; s < 4; ++s) {
+            if (a[static_cast<std::size_t>(s)] == 0.0) continue;
+            const int is = slot(s, j);
+            st.l(is) += w * r * a[static_cast<std::size_t>(s)];
+            for (int t = 0; t < 4; ++t)
+              if (a[static_cast<std::size_t>(t)] != 0.0)
+                st.L(is, slot(t, j)) += w * a[static_cast<std::size_t>(s)] * a[static_cast<std::size_t>(t)];
+          }
+        });
+      }
+      if (p_.kappa > 0.0) {
+        for (int j = 0; j < n_; ++j) {
+          const double over = std::max(u(j) - p_.soft_upper(j), 0.0) - std::max(p_.soft_lower(j) - u(j), 0.0);
+          if (over != 0.0) {
+            st.l(nx_ + j) += p_.kappa * over;
+            st.L(nx_ + j, nx_ + j) += p_.kappa;
+          }
+        }
+      }
+      // Dynamics: xi_i = Ad(Exp(-V h)) xi_{i-1} + Ad(base_T_ee) J_b^base du^base; the history shifts.
+      st.A.setZero(nx_, nx_);
+      st.B.setZero(nx_, n_);
+      st.A.topLeftCorner<6, 6>() = (base.inverse() * st.kin.world_T_base).inverse().adjoint();
+      if (nb_ > 0) st.B.topLeftCorner(6, nb_) = st.kin.base_T_ee.adjoint() * st.kin.J_body.leftCols(nb_);
+      st.B.block(6, 0, n_, n_).setIdentity();
+      for (int s = 2; s <= nh_; ++s) st.A.block(6 + (s - 1) * n_, 6 + (s - 2) * n_, n_, n_).setIdentity();
+      base = st.kin.world_T_base;
+    }
+  }
+
+  /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
+  /// With it, each stage's second-order part (add_curvature), which needs the costates.
+  void gradient(std::vector<VecN>& G) {
+    VecX lam = VecX::Zero(nx_);
+    for (int i = M_ - 1; i >= 0; --i) {
+      Stage& st = st_[static_cast<std::size_t>(i)];
+      add_curvature(st, lam);
+      G[static_cast<std::size_t>(i)] = st.l.tail(n_) + st.B.transpose() * lam;
+      lam = st.l.head(nx_) + st.A.transpose() * lam;
+    }
+  }
+
+  /// Riccati recursion for the Newton step with the held variables pinned to their (moving) side
+  /// and `reg` added to every stage's input Hessian. false: a stage's reduced Hessian is not
+  /// positive definite.
+  bool backward(double reg, bool curvature) {
+    MatX P = MatX::Zero(nx_, nx_);
+    VecX pv = VecX::Zero(nx_);
+    MatX G(n_, nx_);
+    for (int i = M_ - 1; i >= 0; --i) {
+      Stage& st = st_[static_cast<std::size_t>(i)];
+      const MatX PA = P * st.A, PB = P * st.B;
+      const MatX& Ls = curvature ? (Lsum_ = st.L + st.Lc) : st.L;
+      MatX Qxx = Ls.topLeftCorner(nx_, nx_) + st.A.transpose() * PA;
+      MatX Qux = Ls.bottomLeftCorner(n_, nx_) + st.B.transpose() * PA;
+      MatX Quu = Ls.bottomRightCorner(n_, n_) + st.B.transpose() * PB;
+      Quu.diagonal().array() += reg;
+      VecX qx = st.l.head(nx_) + st.A.transpose() * pv;
+      VecX qu = st.l.tail(n_) + st.B.transpose() * pv;
+      // Pins du(j) = G x: the held side as a function of the same variable one and two stages back.
+      G.setZero();
+      bool any = false;
+      int free_idx[model::kMaxVariables];
+      int nf = 0;
+      for (int j = 0; j < n_; ++j) {
+        const int hj = st.held[j];
+        if (hj == 0) {
+          free_idx[nf++] = j;
+          continue;
+        }
+        any = true;
+        G(j, slot(1, j)) = hj == 1 ? st.box.dlower1(j) : st.box.dupper1(j);
+        G(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
+      }
+      if (any) {
+        const MatX QuuG = Quu * G;
+        Qxx += G.transpose() * Qux + Qux.transpose() * G + G.transpose() * QuuG;
+        Qux += QuuG;
+        qx += G.transpose() * qu;
+      }
+      st.K = G;
+      st.k = VecX::Zero(n_);
+      if (nf > 0) {
+        MatX Qff(nf, nf), Qfx(nf, nx_);
+        VecX qf(nf);
+        for (int a = 0; a < nf; ++a) {
+          qf(a) = qu(free_idx[a]);
+          Qfx.row(a) = Qux.row(free_idx[a]);
+          for (int b = 0; b < nf; ++b) Qff(a, b) = Quu(free_idx[a], free_idx[b]);
+        }
+        Eigen::LLT<MatX> llt(Qff);
+        if (llt.info() != Eigen::Success) return false;
+        const MatX Kf = -llt.solve(Qfx);
+        const VecX kf = -llt.solve(qf);
+        for (int a = 0; a < nf; ++a) {
+          st.K.row(free_idx[a]) += Kf.row(a);
+          st.k(free_idx[a]) = kf(a);
+        }
+        Qxx.noalias() += Qfx.transpose() * Kf;
+        qx.noalias() += Qfx.transpose() * kf;
+      }
+      P = 0.5 * (Qxx + Qxx.transpose());
+      pv = qx;
+    }
+    return true;
+  }
+
+  void forward(std::vector<VecN>& D) const {
+    VecX x = VecX::Zero(nx_);
+    for (int i = 0; i < M_; ++i) {
+      const Stage& st = st_[static_cast<std::size_t>(i)];
+      const VecX du = st.k + st.K * x;
+      D[static_cast<std::size_t>(i)] = du;
+      x = st.A * x + st.B * du;
+    }
+  }
+
+  /// Projected Gauss-Newton on the augmented merit with multipliers Y. false: stopped without
+  /// converging (no descent direction, line search failure or the iteration cap).
+  bool inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
+    std::vector<VecN> G(static_cast<std::size_t>(M_)), D(static_cast<std::size_t>(M_)), trial;
+    while (iterations_ < p_.max_iterations) {
+      ++iterations_;
+      linearize(U, Y);
+      gradient(G);
+      double unorm = 0.0;
+      for (int i = 0; i < M_; ++i) {
+        Stage& st = st_[static_cast<std::size_t>(i)];
+        const VecN& u = U[static_cast<std::size_t>(i)];
+        const VecN& g = G[static_cast<std::size_t>(i)];
+        unorm = std::max(unorm, u.lpNorm<Eigen::Infinity>());
+        for (int j = 0; j < n_; ++j) {
+          const double tol = 1e-12 * (1.0 + std::abs(u(j)));
+          if (st.box.upper(j) - st.box.lower(j) <= 0.0 || (u(j) <= st.box.lower(j) + tol && g(j) > 0.0))
+            st.held[j] = 1;
+          else if (u(j) >= st.box.upper(j) - tol && g(j) < 0.0)
+            st.held[j] = 2;
+          else
+            st.held[j] = 0;
+        }
+      }
+      // Newton step on the free variables; a free variable at a side of its box whose step
+      // points out of it is held too and the step recomputed (else the projection would cut the
+      // step, and with it the descent, off).
+      // Newton with the second-order terms; where they make it indefinite, Gauss-Newton (positive
+      // semidefinite stage terms plus f's positive diagonal); a shift only as a last resort.
+      double reg = 0.0;
+      bool curvature = true;
+      for (int pass = 0; pass < kMaxHoldPasses; ++pass) {
+        while (!backward(reg, curvature)) {
+          if (curvature) {
+            curvature = false;
+            continue;
+          }
+          reg = reg == 0.0 ? std::max(p_.wp.minCoeff(), 1e-8) : 4.0 * reg;
+          if (reg > 1e12) {
+            failed_ = true;
+            return false;
+          }
+        }
+        forward(D);
+        bool more = false;
+        for (int i = 0; i < M_; ++i) {
+          Stage& st = st_[static_cast<std::size_t>(i)];
+          const VecN& u = U[static_cast<std::size_t>(i)];
+          const VecN& d = D[static_cast<std::size_t>(i)];
+          for (int j = 0; j < n_; ++j) {
+            if (st.held[j] != 0) continue;
+            const double tol = 1e-12 * (1.0 + std::abs(u(j)));
+            if (u(j) <= st.box.lower(j) + tol && d(j) < 0.0) {
+              st.held[j] = 1;
+              more = true;
+            } else if (u(j) >= st.box.upper(j) - tol && d(j) > 0.0) {
+              st.held[j] = 2;
+              more = true;
+            }
+          }
+        }
+        if (!more) break;
+      }
+      double len = 0.0, slope = 0.0;
+      for (int i = 0; i < M_; ++i) {
+        len = std::max(len, D[static_cast<std::size_t>(i)].lpNorm<Eigen::Infinity>());
+        slope += G[static_cast<std::size_t>(i)].dot(D[static_cast<std::size_t>(i)]);
+      }
+      if (!std::isfinite(len)) {
+        failed_ = true;
+        return false;
+      }
+      if (!(len > 1e-15 * (1.0 + unorm))) return true;
+      if (!(slope < 0.0)) return false;
+      if (len < kNewtonRegion) {
+        for (int i = 0; i < M_; ++i) U[static_cast<std::size_t>(i)] += D[static_cast<std::size_t>(i)];
+        project(U);
+        if (len < kInnerStep * (1.0 + unorm)) return true;
+        continue;
+      }
+      if (len > kTrustRadius) {
+        const double s = kTrustRadius / len;
+        for (auto& d : D) d *= s;
+        slope *= s;
+      }
+      const double phi0 = merit(U, &Y);
+      bool accepted = false;
+      double alpha = 1.0;
+      for (int k = 0; k < kMaxBacktracks && !accepted; ++k, alpha *= 0.5) {
+        trial = U;
+        for (int i = 0; i < M_; ++i) trial[static_cast<std::size_t>(i)] += alpha * D[static_cast<std::size_t>(i)];
+        project(trial);
+        const double phi = merit(trial, &Y);
+        if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) accepted = true;
+      }
+      if (!accepted) {
+        project(U);  // restore the boxes of U
+        return false;
+      }
+      U.swap(trial);
+    }
+    return false;
+  }
+
+  const HorizonProblem& p_;
+  const model::RobotModel& m_;
+  const int n_, nb_, M_, nh_, nx_, nz_;
+  std::vector<Stage> st_;
+  MatX Lsum_;
+  int iterations_ = 0;
+  bool failed_ = false;
+};
+
+}  // namespace
+
+HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm) { return Horizon(p).run(warm); }
+
+double horizon_objective(const HorizonProblem& p, const std::vector<VecN>& U) { return Horizon(p).merit(U, nullptr); }
+
+}  // namespace slithers::optim::detail
