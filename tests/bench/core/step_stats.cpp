@@ -9,6 +9,13 @@
 //                                            iterations and time distribution, convergence
 //                                            after the first second
 //
+//   step_stats lookahead [--lookahead N]     greedy against lookahead N (default 10), in the same
+//                                            run: the twelve paper runs and the jump path
+//                                            (tests/support/jump_path.hpp) on both "_limits"
+//                                            robots: median / p99 step time of each and their
+//                                            ratio, whole-path position RMSE and largest error
+//                                            of each, bound violations, steady largest error
+//
 // --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
 // With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
 // its minimum over the R runs, which removes most of the noise of a shared machine; R = 1 is one
@@ -24,6 +31,7 @@
 #include <string_view>
 #include <vector>
 
+#include "jump_path.hpp"
 #include "random_robot.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
@@ -185,11 +193,85 @@ int run_random(int cases, int repeat, bool verbose) {
   return 0;
 }
 
+struct RunStats {
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
+  metrics::Metrics metrics;
+  int not_converged = 0;
+};
+
+RunStats run_stats(const std::shared_ptr<const model::RobotModel>& m, const path::Path& path,
+                   const optim::PlannerOptions& opt, const optim::State& start, int repeat) {
+  const auto steps = plan_min_time(m, path, opt, start, repeat);
+  RunStats r;
+  std::vector<double> times;
+  for (const auto& s : steps) {
+    times.push_back(s.solve_time_us);
+    r.not_converged += s.status == optim::StepStatus::kConverged ? 0 : 1;
+  }
+  r.median_us = quantile(times, 0.5);
+  r.p99_us = quantile(times, 0.99);
+  r.max_us = quantile(times, 1.0);
+  r.metrics = metrics::compute(*m, steps, start, 2.0);
+  return r;
+}
+
+int run_lookahead(int lookahead, int repeat) {
+  fmt::print("greedy (lookahead 1) against lookahead {}, same run; times are per step (us)\n", lookahead);
+  fmt::print("{:<8} {:<17} {:>4} | {:>7} {:>7} {:>7} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>7} {:>7} | {:>9} {:>9} | {:>5}\n",
+             "robot", "path", "dt", "med 1", "med N", "p99 N", "max N", "ratio", "RMSE 1", "RMSE N", "N/1", "max 1",
+             "max N", "st pos 1", "st pos N", "bv");
+  const auto row = [&](const char* robot, const std::string& name, double dt, const RunStats& g, const RunStats& l) {
+    fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:7.1f} {:8.1f} {:6.1f} | {:8.5f} {:8.5f} {:6.3f} | {:7.4f} {:7.4f} | "
+               "{:9.2e} {:9.2e} | {:2}/{:<2}\n",
+               robot, name, dt, g.median_us, l.median_us, l.p99_us, l.max_us, l.median_us / g.median_us,
+               g.metrics.whole.position_rmse, l.metrics.whole.position_rmse,
+               l.metrics.whole.position_rmse / std::max(g.metrics.whole.position_rmse, 1e-300),
+               g.metrics.whole.max_position_error, l.metrics.whole.max_position_error,
+               g.metrics.steady.max_position_error, l.metrics.steady.max_position_error, g.metrics.bound_violations,
+               l.metrics.bound_violations);
+  };
+  std::vector<double> ratios;
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    for (double dt : {0.1, 0.2}) {
+      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 20.0;
+        const path::Path path = *path::generate(name, gp);
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        const optim::State start = optim::zero_state(*m);
+        const RunStats g = run_stats(m, path, opt, start, repeat);
+        opt.lookahead = lookahead;
+        const RunStats l = run_stats(m, path, opt, start, repeat);
+        ratios.push_back(l.median_us / g.median_us);
+        row(robot == std::string_view("husky_ur5e") ? "NH" : "H", name, dt, g, l);
+      }
+    }
+  }
+  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    const optim::State start = testing::bent_start(*m);
+    const path::Path path = testing::jump_path(*m, start, 1.0, 0.1);
+    optim::PlannerOptions opt;
+    opt.dt = 0.1;
+    const RunStats g = run_stats(m, path, opt, start, repeat);
+    opt.lookahead = lookahead;
+    const RunStats l = run_stats(m, path, opt, start, repeat);
+    ratios.push_back(l.median_us / g.median_us);
+    row(robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim", "jump 1 m", 0.1, g, l);
+  }
+  fmt::print("median step time ratio lookahead {} / greedy over the runs: median {:.1f}, largest {:.1f}\n",
+             lookahead, quantile(ratios, 0.5), quantile(ratios, 1.0));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string_view mode = argc > 1 ? argv[1] : "paper";
-  int repeat = 1, cases = 60;
+  int repeat = 1, cases = 60, lookahead = 10;
   bool dump = false;
   for (int i = 2; i < argc; ++i) {
     const std::string_view a = argv[i];
@@ -197,17 +279,20 @@ int main(int argc, char** argv) {
       repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--cases" && i + 1 < argc) {
       cases = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--lookahead" && i + 1 < argc) {
+      lookahead = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--sl2qp") {
       g_sl2qp = true;
     } else if (a == "--dump") {
       dump = true;
     } else {
-      fmt::print(stderr, "usage: step_stats paper|random [--sl2qp] [--repeat R] [--cases N] [--dump]\n");
+      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
       return 2;
     }
   }
   if (mode == "paper") return run_paper(repeat, dump);
   if (mode == "random") return run_random(cases, repeat, dump);
-  fmt::print(stderr, "usage: step_stats paper|random [--sl2qp] [--repeat R] [--cases N] [--dump]\n");
+  if (mode == "lookahead") return run_lookahead(lookahead, repeat);
+  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
   return 2;
 }
