@@ -1,6 +1,6 @@
 // The lookahead solver (horizon_solver.hpp): min over U = (u_0, ..., u_{M-1}) of
 //
-//   Phi(U) = sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + ||c_i||,   c_i = W e_i(u_i, base_{i-1}),
+//   Phi(U) = sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + ||c_i|| + mu/2 ||c_i||^2,   c_i = W e_i(u_i, base_{i-1}),
 //   u_i in box_i(u_{i-1}, u_{i-2})   (the greedy step's box, chained through the stages).
 //
 // Method.
@@ -160,7 +160,7 @@ class Horizon {
       const auto k = static_cast<std::size_t>(i);
       if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
         U[k] = warm.u[k];
-      else
+      else  // the greedy step's warm start, held over the stages
         U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
       if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
     }
@@ -201,7 +201,7 @@ class Horizon {
   double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y) const {
     double v = 0.0;
     rollout(U, [&](int i, const lie::Vec6& c) {
-      v += Y != nullptr ? huber(c, (*Y)[static_cast<std::size_t>(i)]) : c.norm();
+      v += (Y != nullptr ? huber(c, (*Y)[static_cast<std::size_t>(i)]) : c.norm()) + 0.5 * p_.error_weight * c.squaredNorm();
       v += smooth_value(U, i);
     });
     return v;
@@ -211,7 +211,11 @@ class Horizon {
   struct Stage {
     StepBox box;
     kinematics::StepKinematics kin;
-    MatX L, A, B, K;  // stage model in z = [x; u], dynamics x' = A x + B u, control law du = k + K x
+    MatX L, K;        // stage model in z = [x; u], control law du = k + K x
+    // Dynamics x' = A x + B u, stored by their only non-trivial blocks: xi' = Axi xi + Bxi u,
+    // h1' = u, h_{s+1}' = h_s (A_x, B_u and their transposes below).
+    lie::Mat6 Axi;
+    Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, model::kMaxVariables> Bxi;
     MatX Lc;          // second-order (Lagrangian) part of L, left out when it makes a stage indefinite
     VecX l, k;
     Mat6N cols;       // body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n)
@@ -311,11 +315,13 @@ class Horizon {
   /// The dynamics xi_i = Ad xi_{i-1} + B du + 1/2 [Ad xi_{i-1}, B du] contribute
   /// 1/2 lambda_xi^T [Ad e_a, B e_b] with lambda_xi the cost-to-go's gradient in xi_i.
   void add_curvature(Stage& st, const VecX& lambda_next) const {
-    st.Lc.setZero(nz_, nz_);
-    const auto index = [&](int c) { return c < 6 ? c : nx_ + (c - 6); };
-    const auto add = [&](int a, int b, double k) {
-      st.Lc(index(a), index(b)) += k;
-      st.Lc(index(b), index(a)) += k;
+    // Only the xi and u rows/columns are non-zero: Lc is (6 + n) square over [xi; u].
+    st.Lc.setZero(6 + n_, 6 + n_);
+    // 1/2 y^T [a, b] = 1/2 (y_w . (a_w x b_w) + y_v . (a_w x b_v + a_v x b_w)).
+    const auto bracket = [](const lie::Vec6& y, const auto& a, const auto& b) {
+      const lie::Vec3 aw = a.template head<3>(), av = a.template tail<3>();
+      const lie::Vec3 bw = b.template head<3>(), bv = b.template tail<3>();
+      return 0.5 * (y.head<3>().dot(aw.cross(bw)) + y.tail<3>().dot(aw.cross(bv) + av.cross(bw)));
     };
     if (st.quadratic) {
       const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
@@ -323,23 +329,21 @@ class Horizon {
       for (int a = 0; a < 6 + n_; ++a) {
         // b starts after a's own exponential: xi (0..5), base (6..6+nb-1), each joint alone.
         const int b0 = a < 6 ? 6 : a < first_joint ? first_joint : a + 1;
-        const lie::Vec6 ba = st.cols.col(a);
-        for (int b = b0; b < 6 + n_; ++b) add(a, b, 0.5 * wy.dot(lie::ad(ba) * st.cols.col(b)));
+        for (int b = b0; b < 6 + n_; ++b) st.Lc(a, b) += bracket(wy, st.cols.col(a), st.cols.col(b));
       }
     }
     if (nb_ > 0) {
       const lie::Vec6 lx = lambda_next.head<6>();
-      for (int a = 0; a < 6; ++a) {
-        const lie::Vec6 aa = st.A.block<6, 1>(0, a);
-        for (int b = 0; b < nb_; ++b) add(a, 6 + b, 0.5 * lx.dot(lie::ad(aa) * st.B.block<6, 1>(0, b)));
-      }
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < nb_; ++b) st.Lc(a, 6 + b) += bracket(lx, st.Axi.col(a), st.Bxi.col(b));
     }
+    st.Lc.triangularView<Eigen::StrictlyLower>() = st.Lc.transpose();
   }
 
   /// Stage models (gradient l, Gauss-Newton Hessian L in z = [x; u]) and dynamics at U.
   void linearize(const std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
     lie::SE3 base = p_.world_T_base;
-    Eigen::Matrix<double, 6, Eigen::Dynamic> C(6, nz_);
+    Mat6N Cu(6, n_);
     for (int i = 0; i < M_; ++i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
       const double h = p_.stages[static_cast<std::size_t>(i)].h;
@@ -351,28 +355,37 @@ class Horizon {
       const lie::Mat6 E = p_.weights.asDiagonal() * lie::se3_right_jacobian_inv(log_arg);
       // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
       // = T Exp(Ad(T^-1 base) xi).
-      C.setZero();
-      C.leftCols<6>() = E * (st.kin.world_T_ee.inverse() * base).adjoint();
-      C.rightCols(n_) = E * st.kin.J_body;
+      const lie::Mat6 Cx = E * (st.kin.world_T_ee.inverse() * base).adjoint();
+      Cu.noalias() = E * st.kin.J_body;
       // Huber: gradient gc = proj_ball(y + rho c) in c, Hessian Hc.
       const lie::Vec6 z = c + Y[static_cast<std::size_t>(i)] / kRho;
       const double nzn = z.norm();
       lie::Vec6 gc;
-      lie::Mat6 Hc;
+      double hc;  // the Hessian in c is hc I
       const bool quadratic = nzn <= 1.0 / kRho;
       if (quadratic) {
         gc = kRho * z;
-        Hc = kRho * lie::Mat6::Identity();
+        hc = kRho;
       } else {
         // The norm's linear region: the majoriser ||z||^2 / (2 |z_k|) + |z_k| / 2 of ||z|| at z_k
         // (iteratively reweighted least squares) instead of the norm's own Gauss-Newton Hessian
         // (I - z^ z^T) / |z|, which has no curvature along z and so lets f alone size the step
         // towards the goal (measured: 2-3x the iterations on the start transient and at jumps).
         gc = z / nzn;
-        Hc = lie::Mat6::Identity() / nzn;
+        hc = 1.0 / nzn;
       }
-      st.l.noalias() = C.transpose() * gc;
-      st.L.noalias() = C.transpose() * (Hc * C);
+      // The squared error term: gradient mu c, Hessian mu I in c (Gauss-Newton).
+      const lie::Vec6 gt = gc + p_.error_weight * c;
+      hc += p_.error_weight;
+      // C = [Cx 0 Cu]: only the xi and u blocks of C^T C are non-zero.
+      st.l.setZero(nz_);
+      st.l.head<6>().noalias() = Cx.transpose() * gt;
+      st.l.tail(n_).noalias() = Cu.transpose() * gt;
+      st.L.setZero(nz_, nz_);
+      st.L.topLeftCorner<6, 6>().noalias() = hc * (Cx.transpose() * Cx);
+      st.L.topRightCorner(6, n_).noalias() = hc * (Cx.transpose() * Cu);
+      st.L.bottomLeftCorner(n_, 6) = st.L.topRightCorner(6, n_).transpose();
+      st.L.bottomRightCorner(n_, n_).noalias() = hc * (Cu.transpose() * Cu);
       st.quadratic = quadratic;
       st.gc = gc;
       st.cols.resize(6, 6 + n_);
@@ -400,15 +413,53 @@ class Horizon {
         }
       }
       // Dynamics: xi_i = Ad(Exp(-V h)) xi_{i-1} + Ad(base_T_ee) J_b^base du^base; the history shifts.
-      st.A.setZero(nx_, nx_);
-      st.B.setZero(nx_, n_);
-      st.A.topLeftCorner<6, 6>() = (base.inverse() * st.kin.world_T_base).inverse().adjoint();
-      if (nb_ > 0) st.B.topLeftCorner(6, nb_) = st.kin.base_T_ee.adjoint() * st.kin.J_body.leftCols(nb_);
-      st.B.block(6, 0, n_, n_).setIdentity();
-      for (int s = 2; s <= nh_; ++s) st.A.block(6 + (s - 1) * n_, 6 + (s - 2) * n_, n_, n_).setIdentity();
+      st.Axi = (base.inverse() * st.kin.world_T_base).inverse().adjoint();
+      st.Bxi.setZero(6, n_);
+      if (nb_ > 0) st.Bxi.leftCols(nb_) = st.kin.base_T_ee.adjoint() * st.kin.J_body.leftCols(nb_);
       base = st.kin.world_T_base;
     }
   }
+
+  /// st.L + st.Lc (Lc over [xi; u] only).
+  const MatX& with_curvature(const Stage& st) {
+    Lsum_ = st.L;
+    Lsum_.topLeftCorner<6, 6>() += st.Lc.topLeftCorner<6, 6>();
+    Lsum_.topRightCorner(6, n_) += st.Lc.topRightCorner(6, n_);
+    Lsum_.bottomLeftCorner(n_, 6) += st.Lc.bottomLeftCorner(n_, 6);
+    Lsum_.bottomRightCorner(n_, n_) += st.Lc.bottomRightCorner(n_, n_);
+    return Lsum_;
+  }
+
+  /// Y = P A (P: nx columns over x'): column block xi -> P_xi' Axi, h_s -> P_{h_{s+1}'}, h_nh -> 0.
+  void A_x(const MatX& P, const Stage& st, MatX& Y) const {
+    Y.resize(P.rows(), nx_);
+    Y.leftCols<6>().noalias() = P.leftCols<6>() * st.Axi;
+    for (int k = 1; k < nh_; ++k) Y.middleCols(6 + (k - 1) * n_, n_) = P.middleCols(6 + k * n_, n_);
+    Y.rightCols(n_).setZero();
+  }
+  /// Y = P B: P_xi' Bxi + P_h1'.
+  void B_u(const MatX& P, const Stage& st, MatX& Y) const {
+    Y.noalias() = P.leftCols<6>() * st.Bxi;
+    Y += P.middleCols(6, n_);
+  }
+  /// A^T Y (Y: nx rows over x').
+  template <class Mat>
+  MatX At(const Stage& st, const Mat& Y) const {
+    MatX Z(nx_, Y.cols());
+    Z.template topRows<6>().noalias() = st.Axi.transpose() * Y.template topRows<6>();
+    for (int k = 1; k < nh_; ++k) Z.middleRows(6 + (k - 1) * n_, n_) = Y.middleRows(6 + k * n_, n_);
+    Z.bottomRows(n_).setZero();
+    return Z;
+  }
+  VecX At(const Stage& st, const VecX& y) const { return At<VecX>(st, y); }
+  /// B^T Y.
+  template <class Mat>
+  MatX Bt(const Stage& st, const Mat& Y) const {
+    MatX Z = Y.middleRows(6, n_);
+    Z.noalias() += st.Bxi.transpose() * Y.template topRows<6>();
+    return Z;
+  }
+  VecX Bt(const Stage& st, const VecX& y) const { return Bt<VecX>(st, y); }
 
   /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
   /// With it, each stage's second-order part (add_curvature), which needs the costates.
@@ -417,8 +468,8 @@ class Horizon {
     for (int i = M_ - 1; i >= 0; --i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
       add_curvature(st, lam);
-      G[static_cast<std::size_t>(i)] = st.l.tail(n_) + st.B.transpose() * lam;
-      lam = st.l.head(nx_) + st.A.transpose() * lam;
+      G[static_cast<std::size_t>(i)] = st.l.tail(n_) + Bt(st, lam);
+      lam = st.l.head(nx_) + At(st, lam);
     }
   }
 
@@ -431,14 +482,15 @@ class Horizon {
     MatX G(n_, nx_);
     for (int i = M_ - 1; i >= 0; --i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
-      const MatX PA = P * st.A, PB = P * st.B;
-      const MatX& Ls = curvature ? (Lsum_ = st.L + st.Lc) : st.L;
-      MatX Qxx = Ls.topLeftCorner(nx_, nx_) + st.A.transpose() * PA;
-      MatX Qux = Ls.bottomLeftCorner(n_, nx_) + st.B.transpose() * PA;
-      MatX Quu = Ls.bottomRightCorner(n_, n_) + st.B.transpose() * PB;
+      A_x(P, st, PA_);
+      B_u(P, st, PB_);
+      const MatX& Ls = curvature ? with_curvature(st) : st.L;
+      MatX Qxx = Ls.topLeftCorner(nx_, nx_) + At(st, PA_);
+      MatX Qux = Ls.bottomLeftCorner(n_, nx_) + Bt(st, PA_);
+      MatX Quu = Ls.bottomRightCorner(n_, n_) + Bt(st, PB_);
       Quu.diagonal().array() += reg;
-      VecX qx = st.l.head(nx_) + st.A.transpose() * pv;
-      VecX qu = st.l.tail(n_) + st.B.transpose() * pv;
+      VecX qx = st.l.head(nx_) + At(st, pv);
+      VecX qu = st.l.tail(n_) + Bt(st, pv);
       // Pins du(j) = G x: the held side as a function of the same variable one and two stages back.
       G.setZero();
       bool any = false;
@@ -493,7 +545,11 @@ class Horizon {
       const Stage& st = st_[static_cast<std::size_t>(i)];
       const VecX du = st.k + st.K * x;
       D[static_cast<std::size_t>(i)] = du;
-      x = st.A * x + st.B * du;
+      VecX xn(nx_);
+      xn.head<6>() = st.Axi * x.head<6>() + st.Bxi * du;
+      xn.segment(6, n_) = du;
+      for (int k = 1; k < nh_; ++k) xn.segment(6 + k * n_, n_) = x.segment(6 + (k - 1) * n_, n_);
+      x.swap(xn);
     }
   }
 
@@ -501,6 +557,7 @@ class Horizon {
   /// converging (no descent direction, line search failure or the iteration cap).
   bool inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
     std::vector<VecN> G(static_cast<std::size_t>(M_)), D(static_cast<std::size_t>(M_)), trial;
+    bool gauss_newton_next = false;
     while (iterations_ < p_.max_iterations) {
       ++iterations_;
       linearize(U, Y);
@@ -527,7 +584,8 @@ class Horizon {
       // Newton with the second-order terms; where they make it indefinite, Gauss-Newton (positive
       // semidefinite stage terms plus f's positive diagonal); a shift only as a last resort.
       double reg = 0.0;
-      bool curvature = true;
+      bool curvature = !gauss_newton_next;
+      gauss_newton_next = false;
       for (int pass = 0; pass < kMaxHoldPasses; ++pass) {
         while (!backward(reg, curvature)) {
           if (curvature) {
@@ -594,7 +652,9 @@ class Horizon {
       }
       if (!accepted) {
         project(U);  // restore the boxes of U
-        return false;
+        if (!curvature) return false;
+        gauss_newton_next = true;  // the second-order model misled the step: retry with Gauss-Newton
+        continue;
       }
       U.swap(trial);
     }
@@ -605,7 +665,7 @@ class Horizon {
   const model::RobotModel& m_;
   const int n_, nb_, M_, nh_, nx_, nz_;
   std::vector<Stage> st_;
-  MatX Lsum_;
+  MatX Lsum_, PA_, PB_;
   int iterations_ = 0;
   bool failed_ = false;
 };

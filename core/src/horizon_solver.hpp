@@ -30,7 +30,7 @@ struct HorizonStage {
 
 /// The lookahead problem at step k over M = stages.size() stages u_0 = u(k), ..., u_{M-1}:
 ///
-///   min_U  sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + || W e_i(u_i, base_{i-1}) ||
+///   min_U  sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + || W e_i || + 1/2 mu || W e_i ||^2
 ///   s.t.   u_i in box_i(u_{i-1}, u_{i-2})                 (step_box, chained through the stages)
 ///
 /// f_i: the greedy step's motion w_m (u_i - u_{i-1})^2, posture w_p (u_i - posture)^2, jerk and
@@ -48,6 +48,8 @@ struct HorizonProblem {
   double lambda_j = 0.0;
   VecN soft_lower, soft_upper;            ///< headroom interval (kappa > 0 only)
   double kappa = 0.0;
+  /// mu of the squared error term 1/2 mu ||W e_i||^2 added to each stage's exact penalty.
+  double error_weight = 0.0;
   std::vector<HorizonStage> stages;
   double tolerance = 1e-9;
   int max_iterations = 200;

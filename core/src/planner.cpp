@@ -14,6 +14,16 @@ namespace slithers::optim {
 
 using detail::VecN;
 
+namespace {
+
+/// mu of the lookahead problem's squared error term 1/2 mu ||W e||^2 per stage (planner.hpp
+/// "Lookahead"). Measured on the jump path (tests/core/lookahead_test.cpp, holonomic, 1 m, N = 10):
+/// mu = 0 (the exact penalty alone) 0.68x greedy's RMSE and 0.66x its largest error, 0.1: 0.52x /
+/// 0.47x, 1: 0.51x / 0.43x, 10: 0.62x / 0.49x.
+constexpr double kLookaheadErrorWeight = 1.0;
+
+}  // namespace
+
 struct StepPlanner::Impl {
   std::shared_ptr<const model::RobotModel> model;
   PlannerOptions options;
@@ -59,6 +69,7 @@ struct StepPlanner::Impl {
     hp.soft_upper = problem.soft_upper;
     hp.tolerance = options.tolerance;
     hp.max_iterations = options.max_iterations;
+    hp.error_weight = kLookaheadErrorWeight;
     hp.stages.resize(ahead.size() + 1);
     double t_before = t;
     for (std::size_t i = 0; i < hp.stages.size(); ++i) {
@@ -70,18 +81,20 @@ struct StepPlanner::Impl {
       if (i > 0) t_before = ahead[i - 1].t;
     }
     // Warm start: the last plan shifted by one, extrapolated past its end (base velocities held,
-    // joints at their last velocity); none: the history.
+    // joints at their last velocity; measured: 11 iterations per steady step against 19 when the
+    // new stage was a greedy step's solution); none: the history (horizon_solver.cpp).
     detail::HorizonSolution warm;
     if (!plan.u.empty()) {
       const int nb = model->num_base();
+      const std::size_t last = plan.u.size() - 1;
       for (std::size_t i = 1; i <= hp.stages.size(); ++i) {
-        const std::size_t last = plan.u.size() - 1;
         if (i <= last) {
           warm.u.push_back(plan.u[i]);
         } else {
           VecN u = warm.u.empty() ? plan.u[last] : warm.u.back();
-          const VecN& before = warm.u.size() >= 2 ? warm.u[warm.u.size() - 2] : plan.u[last - (last > 0 ? 1 : 0)];
-          u.tail(u.size() - nb) += u.tail(u.size() - nb) - before.tail(u.size() - nb);
+          const VecN& before = warm.u.size() >= 2 ? warm.u[warm.u.size() - 2] : plan.u[last > 0 ? last - 1 : 0];
+          const int nj = static_cast<int>(u.size()) - nb;
+          u.tail(nj) += u.tail(nj) - before.tail(nj);
           warm.u.push_back(u);
         }
         warm.y.push_back(plan.y[std::min(i, last)]);

@@ -65,7 +65,8 @@ HorizonProblem make_problem(const std::shared_ptr<const model::RobotModel>& m, c
 /// The dense reference: the same problem written out over all M n variables, with its own
 /// formulas (no code of the horizon solver), solved by NLopt SLSQP with central-difference
 /// gradients. reachable: min f s.t. W e_i = 0 (the exact penalty's minimiser where every goal is
-/// reachable); else min f + sum sqrt(||W e_i||^2 + eps^2) (every goal out of reach: smooth there).
+/// reachable); else min f + sum sqrt(||W e_i||^2 + eps^2) + mu/2 ||W e_i||^2 (every goal out of
+/// reach: smooth there).
 /// The chained bounds are explicit linear inequalities, the position/velocity intervals NLopt's
 /// bounds.
 class DenseReference {
@@ -108,7 +109,7 @@ class DenseReference {
   /// The objective f + sum ||W e_i|| (exact), for comparing solutions.
   double exact(const std::vector<VecN>& U) const {
     double v = f(U);
-    for (const auto& c : residuals(U)) v += c.norm();
+    for (const auto& c : residuals(U)) v += c.norm() + 0.5 * p_.error_weight * c.squaredNorm();
     return v;
   }
 
@@ -237,7 +238,7 @@ class DenseReference {
     const auto U = unpack(x);
     double v = f(U);
     if (!reachable_)
-      for (const auto& c : residuals(U)) v += std::sqrt(c.squaredNorm() + 1e-20);
+      for (const auto& c : residuals(U)) v += std::sqrt(c.squaredNorm() + 1e-20) + 0.5 * p_.error_weight * c.squaredNorm();
     return v;
   }
 
@@ -336,11 +337,16 @@ TEST(HorizonSolver, MatchesDenseReferenceOutOfReachWithChainedBoundsActive) {
     const optim::State start = bent_start(*m);
     const lie::SE3 home = kinematics::step_fk(*m, start.world_T_base, start.u, 0.1);
     const lie::SE3 goal(home.rotation(), home.translation() + lie::Vec3(0.3, 1.5, 0.0));
-    for (int M : {2, 3}) {
-      const HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(static_cast<std::size_t>(M), goal), 0.1);
+    for (const auto& [M, mu] : {std::pair{2, 0.0}, std::pair{3, 0.0}, std::pair{3, 1.0}}) {
+      HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(static_cast<std::size_t>(M), goal), 0.1);
+      p.error_weight = mu;
       const auto sol = optim::detail::solve_horizon(p, {});
       DenseReference ref(p, false);
-      const auto dense = ref.solve(std::vector<VecN>(static_cast<std::size_t>(M), start.u));
+      // From the start state and, in case SLSQP stops short there (it does with mu = 1: the
+      // squared term makes its finite-difference quasi-Newton crawl), from the horizon solver's
+      // optimum, which it must then fail to improve: the better of the two.
+      auto dense = ref.solve(std::vector<VecN>(static_cast<std::size_t>(M), start.u));
+      if (const auto polished = ref.solve(sol.u); ref.exact(polished) < ref.exact(dense)) dense = polished;
       EXPECT_EQ(sol.status, optim::StepStatus::kBestEffort) << robot << " M " << M;
       EXPECT_LE(ref.violation(sol.u), 1e-12) << robot << " M " << M;
       EXPECT_LE(ref.violation(dense), 1e-8) << robot << " M " << M;
@@ -427,7 +433,9 @@ TEST(Lookahead, HorizonOfOneStageIsTheGreedyStepProblem) {
   EXPECT_EQ(compared, 40);
 }
 
-TEST(Lookahead, DISABLED_TenStepsHalveTheErrorAtJumps) {
+TEST(Lookahead, TenStepsCutTheErrorAtJumps) {
+  // A 1 m sideways jump on the holonomic robot with the UR5e's real limits (5 rad/s^2, pi rad/s):
+  // the base covers 0.2 m per step, the arm's acceleration limit keeps it from covering the rest.
   const auto m = builtin("holonomic_ur5e_limits");
   const optim::State start = bent_start(*m);
   const auto path = jump_path(*m, start, 1.0, 0.1);
@@ -440,13 +448,6 @@ TEST(Lookahead, DISABLED_TenStepsHalveTheErrorAtJumps) {
   EXPECT_EQ(ahead.steps[0].horizon, 10);
   EXPECT_EQ(ahead.steps.back().horizon, 1);
   for (const auto& s : ahead.steps) EXPECT_NE(s.status, optim::StepStatus::kFailed) << "step " << s.step;
-  if (std::getenv("SLITHERS_DUMP") != nullptr)
-    for (std::size_t k = 0; k < ahead.steps.size(); ++k)
-      std::printf("%3zu t %.1f greedy %.4f %-10s %3d | ahead %.4f %-10s %3d %7.0f us\n", k, path[k].t,
-                  greedy.steps[k].position_error, std::string(optim::to_string(greedy.steps[k].status)).c_str(),
-                  greedy.steps[k].iterations, ahead.steps[k].position_error,
-                  std::string(optim::to_string(ahead.steps[k].status)).c_str(), ahead.steps[k].iterations,
-                  ahead.steps[k].solve_time_us);
   std::printf("jump path: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n",
               greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
               ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,

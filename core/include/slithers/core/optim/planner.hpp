@@ -40,9 +40,14 @@
 /// Lookahead (PlannerOptions::lookahead = N > 1, receding horizon): with the goals ahead known
 /// (step()'s preview), step k solves over u_0 = u(k), ..., u_{M-1}, M = min(N, 1 + preview):
 ///
-///   min  sum_i  f_i(u_i; u_{i-1}, u_{i-2}, u_{i-3}) + || W_e e_i(u_i) ||
+///   min  sum_i  f_i(u_i; u_{i-1}, u_{i-2}, u_{i-3}) + || W_e e_i(u_i) || + 1/2 mu || W_e e_i(u_i) ||^2
 ///   s.t. u_i in the per-step box of stage i, given u_{i-1}, u_{i-2}
 ///
+/// The squared error term (mu = 1) is zero with its gradient where a goal is reachable, so it
+/// changes no exact solution and no steady state; where error cannot be avoided (a jump, a goal
+/// faster than the base) it spreads the error over the stages, where the exact penalty alone is
+/// indifferent to which stage takes it (on a 1 m jump: 0.43x greedy's largest error against 0.66x
+/// without it).
 /// with f_i the greedy step's motion, posture, jerk and headroom terms over the stages (before
 /// stage 0: the history), e_i the pose error against goal k+i with the base integrated through
 /// the stages' base velocities, and the per-step box chained: stage i's velocity and acceleration
