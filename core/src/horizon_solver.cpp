@@ -136,6 +136,8 @@ constexpr double kRho = 1e3;
 constexpr int kMaxOuter = 40;
 /// Inner Newton iteration is converged when its step is below this (relative to |U|).
 constexpr double kInnerStep = 1e-11;
+/// The same for the first outer iteration, whose multipliers are then updated.
+constexpr double kFirstInnerStep = 1e-6;
 /// Newton steps per iteration at most, each holding the free variables the last one pushed out.
 constexpr int kMaxHoldPasses = 4;
 
@@ -167,7 +169,8 @@ class Horizon {
     project(U);
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
     for (int outer = 0; outer < kMaxOuter && iterations_ < p_.max_iterations; ++outer) {
-      inner(U, Y);
+      // Inexact first inner solve: its multipliers are about to change anyway.
+      inner(U, Y, outer == 0 ? kFirstInnerStep : kInnerStep);
       // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
       double dy = 0.0;
       rollout(U, [&](int i, const lie::Vec6& c) {
@@ -177,7 +180,7 @@ class Horizon {
         dy = std::max(dy, (yn - y).norm());
         y = yn;
       });
-      if (dy <= cscale) break;
+      if (dy <= cscale && outer > 0) break;  // (after an exact inner solve)
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {
@@ -477,61 +480,73 @@ class Horizon {
   /// and `reg` added to every stage's input Hessian. false: a stage's reduced Hessian is not
   /// positive definite.
   bool backward(double reg, bool curvature) {
-    MatX P = MatX::Zero(nx_, nx_);
-    VecX pv = VecX::Zero(nx_);
-    MatX G(n_, nx_);
+    MatX& P = P_;
+    VecX& pv = pv_;
+    P.setZero(nx_, nx_);
+    pv.setZero(nx_);
     for (int i = M_ - 1; i >= 0; --i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
       A_x(P, st, PA_);
       B_u(P, st, PB_);
       const MatX& Ls = curvature ? with_curvature(st) : st.L;
-      MatX Qxx = Ls.topLeftCorner(nx_, nx_) + At(st, PA_);
-      MatX Qux = Ls.bottomLeftCorner(n_, nx_) + Bt(st, PA_);
-      MatX Quu = Ls.bottomRightCorner(n_, n_) + Bt(st, PB_);
+      MatX& Qxx = Qxx_;
+      MatX& Qux = Qux_;
+      MatX& Quu = Quu_;
+      Qxx = Ls.topLeftCorner(nx_, nx_);
+      Qxx += At(st, PA_);
+      Qux = Ls.bottomLeftCorner(n_, nx_);
+      Qux += Bt(st, PA_);
+      Quu = Ls.bottomRightCorner(n_, n_);
+      Quu += Bt(st, PB_);
       Quu.diagonal().array() += reg;
       VecX qx = st.l.head(nx_) + At(st, pv);
-      VecX qu = st.l.tail(n_) + Bt(st, pv);
+      const VecX qu = st.l.tail(n_) + Bt(st, pv);
       // Pins du(j) = G x: the held side as a function of the same variable one and two stages back.
-      G.setZero();
-      bool any = false;
       int free_idx[model::kMaxVariables];
       int nf = 0;
+      st.K.setZero(n_, nx_);
       for (int j = 0; j < n_; ++j) {
         const int hj = st.held[j];
         if (hj == 0) {
           free_idx[nf++] = j;
           continue;
         }
-        any = true;
-        G(j, slot(1, j)) = hj == 1 ? st.box.dlower1(j) : st.box.dupper1(j);
-        G(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
+        st.K(j, slot(1, j)) = hj == 1 ? st.box.dlower1(j) : st.box.dupper1(j);
+        st.K(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
       }
-      if (any) {
+      if (nf < n_) {
+        const MatX& G = st.K;  // the pins' rows, zero for the free variables
         const MatX QuuG = Quu * G;
         Qxx += G.transpose() * Qux + Qux.transpose() * G + G.transpose() * QuuG;
         Qux += QuuG;
         qx += G.transpose() * qu;
       }
-      st.K = G;
-      st.k = VecX::Zero(n_);
+      st.k.setZero(n_);
       if (nf > 0) {
-        MatX Qff(nf, nf), Qfx(nf, nx_);
-        VecX qf(nf);
+        // Free block: Qff = L L^T, V = L^-1 Qfx, v = L^-1 qf; K_f = -L^-T V, k_f = -L^-T v and
+        // the cost-to-go P = Qxx - V^T V, p = qx - V^T v.
+        MatX& Qff = Qff_;
+        MatX& V = V_;
+        Qff.resize(nf, nf);
+        V.resize(nf, nx_);
+        VecX v(nf);
         for (int a = 0; a < nf; ++a) {
-          qf(a) = qu(free_idx[a]);
-          Qfx.row(a) = Qux.row(free_idx[a]);
+          v(a) = qu(free_idx[a]);
+          V.row(a) = Qux.row(free_idx[a]);
           for (int b = 0; b < nf; ++b) Qff(a, b) = Quu(free_idx[a], free_idx[b]);
         }
-        Eigen::LLT<MatX> llt(Qff);
-        if (llt.info() != Eigen::Success) return false;
-        const MatX Kf = -llt.solve(Qfx);
-        const VecX kf = -llt.solve(qf);
+        llt_.compute(Qff);
+        if (llt_.info() != Eigen::Success) return false;
+        llt_.matrixL().solveInPlace(V);
+        llt_.matrixL().solveInPlace(v);
+        Qxx.noalias() -= V.transpose().lazyProduct(V);
+        qx.noalias() -= V.transpose() * v;
+        llt_.matrixU().solveInPlace(V);
+        llt_.matrixU().solveInPlace(v);
         for (int a = 0; a < nf; ++a) {
-          st.K.row(free_idx[a]) += Kf.row(a);
-          st.k(free_idx[a]) = kf(a);
+          st.K.row(free_idx[a]) -= V.row(a);
+          st.k(free_idx[a]) = -v(a);
         }
-        Qxx.noalias() += Qfx.transpose() * Kf;
-        qx.noalias() += Qfx.transpose() * kf;
       }
       P = 0.5 * (Qxx + Qxx.transpose());
       pv = qx;
@@ -555,7 +570,7 @@ class Horizon {
 
   /// Projected Gauss-Newton on the augmented merit with multipliers Y. false: stopped without
   /// converging (no descent direction, line search failure or the iteration cap).
-  bool inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
+  bool inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y, double step_tol) {
     std::vector<VecN> G(static_cast<std::size_t>(M_)), D(static_cast<std::size_t>(M_)), trial;
     bool gauss_newton_next = false;
     while (iterations_ < p_.max_iterations) {
@@ -629,10 +644,11 @@ class Horizon {
       }
       if (!(len > 1e-15 * (1.0 + unorm))) return true;
       if (!(slope < 0.0)) return false;
+      if (len < step_tol * (1.0 + unorm)) return true;
       if (len < kNewtonRegion) {
         for (int i = 0; i < M_; ++i) U[static_cast<std::size_t>(i)] += D[static_cast<std::size_t>(i)];
         project(U);
-        if (len < kInnerStep * (1.0 + unorm)) return true;
+        if (len < step_tol * (1.0 + unorm)) return true;
         continue;
       }
       if (len > kTrustRadius) {
@@ -665,7 +681,9 @@ class Horizon {
   const model::RobotModel& m_;
   const int n_, nb_, M_, nh_, nx_, nz_;
   std::vector<Stage> st_;
-  MatX Lsum_, PA_, PB_;
+  MatX Lsum_, PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_;
+  VecX pv_;
+  Eigen::LLT<MatX> llt_;
   int iterations_ = 0;
   bool failed_ = false;
 };

@@ -426,7 +426,7 @@ TEST(Lookahead, HorizonOfOneStageIsTheGreedyStepProblem) {
     EXPECT_EQ(sol.status, optim::StepStatus::kConverged) << "step " << k;
     EXPECT_LE((sol.u[0] - greedy.steps[k].u).lpNorm<Eigen::Infinity>(), 1e-5) << "step " << k;
     EXPECT_LE(optim::detail::horizon_objective(p, sol.u),
-              optim::detail::horizon_objective(p, {VecN(greedy.steps[k].u)}) + 1e-8)
+              optim::detail::horizon_objective(p, {VecN(greedy.steps[k].u)}) + 1e-7)  // ||W e|| at |e| <= 1e-9
         << "step " << k;
     ++compared;
   }
