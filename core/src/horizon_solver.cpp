@@ -31,6 +31,23 @@
 //    terms need. Cost O(M (nx^2 n + n^3)); a dense Newton over M n variables would be O(M^3 n^3).
 //    The step is globalised by an Armijo search along the projection arc of the augmented merit,
 //    with the greedy solver's per-variable trust radius.
+//
+// Why these choices.
+//  * Chained bounds by projection, not by a penalty or an augmented Lagrangian on the coupled
+//    rows: such a term converges to feasibility only as fast as its weight dominates the other
+//    curvature along the bound, here the pose term's rho W^2 |J|^2 ~ 6e5, so exact feasibility
+//    would need a weight ~1e8 and Newton systems conditioned ~1e10, or else a plan that violates
+//    its bounds by ~1e-5 rad; the projection costs one clamp per stage, keeps the applied step
+//    exactly in the greedy step's box, and each held bound is one pinned input in the recursion.
+//  * Exact penalty by a multiplier method, not the greedy step's SQP with e = 0 linearised: in a
+//    Riccati recursion a stage-wise equality constraint must be eliminated stage by stage (its rank
+//    in the free inputs changes with the held set and is lost at a singularity), and each stage
+//    would switch to a penalty branch where its goal is out of reach, with no common merit. The
+//    price is linear convergence in the multipliers and in the directions the Gauss-Newton model
+//    gets wrong (the base velocities' own O(h^2) second-order terms are left out): measured
+//    (step_stats lookahead, N = 10) 10-24 Newton iterations per step on most paper paths, 70 on
+//    the differential-drive sine that sits on the UR5e's wrist singularity, against 2-4 for the
+//    greedy step.
 
 #include "horizon_solver.hpp"
 

@@ -194,7 +194,7 @@ int run_random(int cases, int repeat, bool verbose) {
 }
 
 struct RunStats {
-  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0, median_iterations = 0.0;
   metrics::Metrics metrics;
   int not_converged = 0;
 };
@@ -203,11 +203,13 @@ RunStats run_stats(const std::shared_ptr<const model::RobotModel>& m, const path
                    const optim::PlannerOptions& opt, const optim::State& start, int repeat) {
   const auto steps = plan_min_time(m, path, opt, start, repeat);
   RunStats r;
-  std::vector<double> times;
+  std::vector<double> times, iterations;
   for (const auto& s : steps) {
     times.push_back(s.solve_time_us);
+    iterations.push_back(s.iterations);
     r.not_converged += s.status == optim::StepStatus::kConverged ? 0 : 1;
   }
+  r.median_iterations = quantile(iterations, 0.5);
   r.median_us = quantile(times, 0.5);
   r.p99_us = quantile(times, 0.99);
   r.max_us = quantile(times, 1.0);
@@ -217,13 +219,15 @@ RunStats run_stats(const std::shared_ptr<const model::RobotModel>& m, const path
 
 int run_lookahead(int lookahead, int repeat) {
   fmt::print("greedy (lookahead 1) against lookahead {}, same run; times are per step (us)\n", lookahead);
-  fmt::print("{:<8} {:<17} {:>4} | {:>7} {:>7} {:>7} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>7} {:>7} | {:>9} {:>9} | {:>5}\n",
-             "robot", "path", "dt", "med 1", "med N", "p99 N", "max N", "ratio", "RMSE 1", "RMSE N", "N/1", "max 1",
-             "max N", "st pos 1", "st pos N", "bv");
+  fmt::print("{:<8} {:<17} {:>4} | {:>7} {:>7} {:>7} {:>8} {:>6} {:>4} {:>4} | {:>8} {:>8} {:>6} | {:>7} {:>7} | {:>9} {:>9} | "
+             "{:>5}\n",
+             "robot", "path", "dt", "med 1", "med N", "p99 N", "max N", "ratio", "it 1", "it N", "RMSE 1", "RMSE N", "N/1",
+             "max 1", "max N", "st pos 1", "st pos N", "bv");
   const auto row = [&](const char* robot, const std::string& name, double dt, const RunStats& g, const RunStats& l) {
-    fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:7.1f} {:8.1f} {:6.1f} | {:8.5f} {:8.5f} {:6.3f} | {:7.4f} {:7.4f} | "
-               "{:9.2e} {:9.2e} | {:2}/{:<2}\n",
+    fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:7.1f} {:8.1f} {:6.1f} {:4.0f} {:4.0f} | {:8.5f} {:8.5f} {:6.3f} | "
+               "{:7.4f} {:7.4f} | {:9.2e} {:9.2e} | {:2}/{:<2}\n",
                robot, name, dt, g.median_us, l.median_us, l.p99_us, l.max_us, l.median_us / g.median_us,
+               g.median_iterations, l.median_iterations,
                g.metrics.whole.position_rmse, l.metrics.whole.position_rmse,
                l.metrics.whole.position_rmse / std::max(g.metrics.whole.position_rmse, 1e-300),
                g.metrics.whole.max_position_error, l.metrics.whole.max_position_error,

@@ -57,7 +57,9 @@
 /// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off), a
 /// projected Gauss-Newton iteration whose iterates satisfy every stage's chained box exactly (a
 /// sequential projection, stage by stage), and Newton steps by a Riccati recursion over the
-/// stages: linear in M, not a dense solve over M n variables.
+/// stages: linear in M, not a dense solve over M n variables. Cost (step_stats lookahead): at
+/// N = 10 the median step takes 1-5 ms, 110-640x the greedy step's in the same run (issue 13's
+/// target is <= 15x: not met yet).
 
 #include <functional>
 #include <memory>
