@@ -29,6 +29,7 @@ v1::PlannerOptions to_proto(const optim::PlannerOptions& o) {
   out.set_algorithm(to_proto(o.algorithm));
   out.set_tolerance(o.tolerance);
   out.set_max_iterations(o.max_iterations);
+  out.set_lookahead(o.lookahead);
   return out;
 }
 
@@ -78,6 +79,7 @@ Result<optim::ResolvedOptions> options_from_proto(const v1::PlannerOptions& po, 
   }
   if (po.has_tolerance()) o.tolerance = po.tolerance();
   if (po.has_max_iterations()) o.max_iterations = po.max_iterations();
+  if (po.has_lookahead()) o.lookahead = po.lookahead();
   auto resolved = optim::resolve(o, model, start);
   if (!resolved) return within(std::move(resolved).error(), field);
   return resolved;

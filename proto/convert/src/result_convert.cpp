@@ -30,6 +30,7 @@ void to_proto(const optim::StepResult& s, v1::StepResult* out) {
   out->set_iterations(static_cast<uint32_t>(std::max(0, s.iterations)));
   out->set_status(to_proto(s.status));
   out->set_solve_time_us(s.solve_time_us);
+  out->set_horizon(static_cast<uint32_t>(std::max(1, s.horizon)));
   for (const auto& b : s.active_bounds) {
     auto* pb = out->add_active_bounds();
     pb->set_variable(static_cast<uint32_t>(b.variable));
@@ -71,6 +72,12 @@ Result<optim::StepResult> step_from_proto(const v1::StepResult& ps, std::string_
   if (!status) return std::move(status).error();
   s.status = *status;
   s.solve_time_us = ps.solve_time_us();
+  // 0: a server from before lookahead (every step greedy).
+  if (ps.horizon() > static_cast<uint32_t>(optim::kMaxLookahead)) {
+    return invalid(join(field, "horizon"),
+                   fmt::format("must be in [1, {}] (0: unset = 1), got {}", optim::kMaxLookahead, ps.horizon()));
+  }
+  s.horizon = ps.horizon() == 0 ? 1 : static_cast<int>(ps.horizon());
   const auto variable = [&](uint32_t v, std::string_view f) -> Result<int> {
     if (v >= static_cast<uint32_t>(ps.u_size())) {
       return invalid(f, fmt::format("variable index {} out of range (the step has {} variables)", v, ps.u_size()));
