@@ -160,6 +160,27 @@ Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t inde
     if (!measured) return std::move(measured).error();
     step.measured = std::move(measured).value();
   }
+  if (goal.preview_size() > kMaxTrackPreview) {
+    return invalid_argument(fmt::format("{}.preview: at most {} goals, got {}", field, kMaxTrackPreview,
+                                        goal.preview_size()));
+  }
+  step.preview.reserve(static_cast<std::size_t>(goal.preview_size()));
+  double before = step.t;
+  for (int i = 0; i < goal.preview_size(); ++i) {
+    const auto& p = goal.preview(i);
+    const std::string f = fmt::format("{}.preview[{}]", field, i);
+    if (!std::isfinite(p.t())) return invalid_argument(fmt::format("{}.t: must be finite, got {}", f, p.t()));
+    if (!(p.t() > before)) {
+      return invalid_argument(fmt::format("{}.t: must be after {} ({}), got {}", f,
+                                          i == 0 ? field + ".t" : fmt::format("{}.preview[{}].t", field, i - 1),
+                                          before, p.t()));
+    }
+    if (!p.has_pose()) return invalid_argument(fmt::format("{}.pose: required (world_T_goal)", f));
+    auto preview_pose = convert::pose_from_proto(p.pose(), f + ".pose");
+    if (!preview_pose) return std::move(preview_pose).error();
+    step.preview.push_back({p.t(), *preview_pose});
+    before = p.t();
+  }
   return step;
 }
 

@@ -166,7 +166,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
         return within(s.error(), next->field);
       }
     }
-    const optim::StepResult r = planner_->step(next->goal, next->t, next->dt);
+    const optim::StepResult r = planner_->step(next->goal, next->t, next->dt, next->preview);
     shared_.steps_total.fetch_add(1, std::memory_order_relaxed);
     sum_sq_position_ += r.position_error * r.position_error;
     last_t_ = next->t;

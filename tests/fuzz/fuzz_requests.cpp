@@ -19,6 +19,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -39,6 +40,7 @@ using namespace slithers;
 constexpr std::size_t kMaxPath = 2000;
 constexpr int kMaxStepIterations = 50;
 constexpr std::size_t kMaxPlanSteps = 3;
+constexpr int kMaxLookahead = 4;  // a longer horizon is the same code, only slower
 
 const server::ModelRepository& repo() {
   static const server::ModelRepository* r = [] {
@@ -59,6 +61,7 @@ void check_step(const optim::StepResult& r, const model::RobotModel& model) {
 
 optim::PlannerOptions bounded(optim::PlannerOptions o) {
   o.max_iterations = std::min(o.max_iterations, kMaxStepIterations);
+  o.lookahead = std::min(o.lookahead, kMaxLookahead);
   return o;
 }
 
@@ -115,7 +118,12 @@ bool track_goal(optim::StepPlanner& planner, const v1::TrackGoal& goal, int inde
   if (next->measured) {
     if (auto s = planner.set_measured_state(*next->measured); !s) return false;
   }
-  check_step(planner.step(next->goal, next->t, next->dt), planner.model());
+  double before = next->t;
+  for (const auto& p : next->preview) {
+    SLITHERS_FUZZ_CHECK(std::isfinite(p.t) && p.t > before, "prepare_track_goal accepted a preview out of order");
+    before = p.t;
+  }
+  check_step(planner.step(next->goal, next->t, next->dt, next->preview), planner.model());
   *last_t = next->t;
   return true;
 }

@@ -164,6 +164,22 @@ void request_seeds(const std::vector<fs::path>& urdf_files) {
     convert::to_proto(goals[1].pose, g2.mutable_goal()->mutable_goal());
     *g2.mutable_goal()->mutable_measured() = convert::to_proto(optim::zero_state(m));
     write("requests", "session." + robot, std::string(1, 3) + framed(track) + framed(g1) + framed(g2));
+    // A lookahead session: each goal with the goals after it as its preview.
+    v1::TrackRequest look = track;
+    look.mutable_start()->mutable_options()->set_lookahead(3);
+    std::string frames = framed(look);
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      v1::TrackRequest g;
+      g.mutable_goal()->set_t(goals[i].t);
+      convert::to_proto(goals[i].pose, g.mutable_goal()->mutable_goal());
+      for (std::size_t j = i + 1; j < goals.size(); ++j) {
+        auto* p = g.mutable_goal()->add_preview();
+        p->set_t(goals[j].t);
+        convert::to_proto(goals[j].pose, p->mutable_pose());
+      }
+      frames += framed(g);
+    }
+    write("requests", "session.lookahead." + robot, std::string(1, 3) + frames);
 
     v1::PutRobotRequest put;
     *put.mutable_model() = convert::to_proto(m);

@@ -63,12 +63,18 @@ struct TrackStep {
   double t = 0.0;     ///< s
   double dt = 0.0;    ///< the step's duration (s)
   std::optional<optim::State> measured;
+  /// The goals known after this one (TrackGoal.preview): the horizon of a lookahead step.
+  path::Path preview;
 };
+
+/// Most preview goals one TrackGoal may carry (optim::kMaxLookahead: more than a horizon uses).
+inline constexpr int kMaxTrackPreview = optim::kMaxLookahead;
 
 /// Goal number `index` (from 0) of a session on `model` -> TrackStep. t must be finite and, after
 /// the first goal, greater than `last_t` (the previous goal's); goal is required; the step lasts
 /// goal.dt when set (finite, > 0), else t - last_t, else (the first goal) `first_dt`; measured,
-/// when set, is a state of `model`.
+/// when set, is a state of `model`; preview has at most kMaxTrackPreview goals, each with a valid
+/// pose and a finite time after the one before it (the first after t).
 Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t index, double last_t, double first_dt,
                                      const model::RobotModel& model);
 
