@@ -1,7 +1,9 @@
 // Every bad input gets the right status code and a message naming the field; nothing is solved.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "service_test_support.hpp"
@@ -144,6 +146,19 @@ TEST_F(ServiceErrors, BadOptionsNameTheField) {
   req = generated_request("husky_ur5e", "sine", 1.0);
   req.mutable_options()->set_algorithm(static_cast<v1::Algorithm>(42));
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.algorithm: unknown algorithm 42"));
+
+  req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_options()->set_lookahead(0);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.lookahead: must be in [1, 100], got 0"));
+
+  req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_options()->set_lookahead(101);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.lookahead: must be in [1, 100], got 101"));
+
+  req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_options()->set_lookahead(5);
+  req.mutable_options()->set_algorithm(v1::ALGORITHM_NLOPT_SLSQP);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.lookahead: lookahead 5 needs algorithm newton"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
   req.set_steady_start(-1.0);
@@ -387,6 +402,116 @@ TEST_F(ServiceErrors, TrackProtocolErrors) {
     EXPECT_NE(s.error_message().find("goal[1].t: times must strictly increase"), std::string::npos)
         << s.error_message();
   }
+}
+
+/// Sends TrackStart (lookahead `lookahead`) and one goal at t = 1 whose preview `edit` fills;
+/// the session must end with `code` and a message containing `text`, no step answered.
+::testing::AssertionResult track_preview_fails(v1::PlannerService::Stub& stub, int lookahead,
+                                               const std::function<void(v1::TrackGoal&)>& edit, StatusCode code,
+                                               const std::string& text) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto stream = stub.Track(&ctx);
+  v1::TrackRequest start;
+  start.mutable_start()->set_robot_name("husky_ur5e");
+  start.mutable_start()->mutable_options()->set_lookahead(lookahead);
+  if (!stream->Write(start)) return ::testing::AssertionFailure() << "start not written";
+  v1::TrackRequest goal;
+  auto* g = goal.mutable_goal();
+  g->set_t(1.0);
+  g->mutable_goal()->mutable_position()->set_x(1.0);
+  g->mutable_goal()->mutable_orientation()->set_w(1.0);
+  edit(*g);
+  (void)stream->Write(goal);
+  v1::TrackResponse resp;
+  if (stream->Read(&resp)) return ::testing::AssertionFailure() << "a step was answered: " << resp.ShortDebugString();
+  const auto s = stream->Finish();
+  if (s.error_code() != code) {
+    return ::testing::AssertionFailure() << "code " << s.error_code() << " (" << s.error_message() << "), want " << code;
+  }
+  if (s.error_message().find(text) == std::string::npos) {
+    return ::testing::AssertionFailure() << "message '" << s.error_message() << "' does not contain '" << text << "'";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+void add_preview(v1::TrackGoal& g, double t, double x = 1.0) {
+  auto* p = g.add_preview();
+  p->set_t(t);
+  p->mutable_pose()->mutable_position()->set_x(x);
+  p->mutable_pose()->mutable_orientation()->set_w(1.0);
+}
+
+TEST_F(ServiceErrors, TrackPreviewErrorsNameTheField) {
+  auto& stub = *live_->stub;
+  const auto code = StatusCode::INVALID_ARGUMENT;
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5, [](v1::TrackGoal& g) { add_preview(g, 1.0); }, code,
+      "goal[0].preview[0].t: must be after goal[0].t (1), got 1"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5,
+      [](v1::TrackGoal& g) {
+        add_preview(g, 1.1);
+        add_preview(g, 1.3);
+        add_preview(g, 1.2);
+      },
+      code, "goal[0].preview[2].t: must be after goal[0].preview[1].t (1.3), got 1.2"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5,
+      [](v1::TrackGoal& g) {
+        add_preview(g, 1.1);
+        add_preview(g, std::numeric_limits<double>::quiet_NaN());
+      },
+      code, "goal[0].preview[1].t: must be finite, got nan"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5, [](v1::TrackGoal& g) { add_preview(g, std::numeric_limits<double>::infinity()); }, code,
+      "goal[0].preview[0].t: must be finite, got inf"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5, [](v1::TrackGoal& g) { g.add_preview()->set_t(1.1); }, code,
+      "goal[0].preview[0].pose: required"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5,
+      [](v1::TrackGoal& g) {
+        add_preview(g, 1.1);
+        g.mutable_preview(0)->mutable_pose()->mutable_orientation()->set_w(0.5);
+      },
+      code, "goal[0].preview[0].pose.orientation"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5,
+      [](v1::TrackGoal& g) {
+        add_preview(g, 1.1);
+        g.mutable_preview(0)->mutable_pose()->mutable_position()->set_y(std::numeric_limits<double>::quiet_NaN());
+      },
+      code, "goal[0].preview[0].pose.position"));
+  // The greedy planner ignores a preview, but it is still checked.
+  EXPECT_TRUE(track_preview_fails(
+      stub, 1, [](v1::TrackGoal& g) { add_preview(g, 0.5); }, code, "goal[0].preview[0].t: must be after"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5,
+      [](v1::TrackGoal& g) {
+        for (int i = 1; i <= 101; ++i) add_preview(g, 1.0 + 0.1 * i);
+      },
+      code, "goal[0].preview: at most 100 goals, got 101"));
+  // At the limit it is served, and its horizon is the options' lookahead.
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto stream = stub.Track(&ctx);
+  v1::TrackRequest start;
+  start.mutable_start()->set_robot_name("husky_ur5e");
+  start.mutable_start()->mutable_options()->set_lookahead(3);
+  ASSERT_TRUE(stream->Write(start));
+  v1::TrackRequest goal;
+  auto* g = goal.mutable_goal();
+  g->set_t(1.0);
+  g->mutable_goal()->mutable_position()->set_x(1.0);
+  g->mutable_goal()->mutable_orientation()->set_w(1.0);
+  for (int i = 1; i <= 100; ++i) add_preview(*g, 1.0 + 0.1 * i);
+  ASSERT_TRUE(stream->Write(goal));
+  v1::TrackResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  EXPECT_EQ(resp.step().horizon(), 3u);
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <future>
+#include <string>
 #include <thread>
 
 #include "service_test_support.hpp"
@@ -18,13 +19,36 @@ using ServingStatus = grpc::health::v1::HealthCheckResponse;
 constexpr double kLongDuration = 10000.0;  // 100k steps at dt 0.1: far more than a test runs
 constexpr std::uint64_t kLongSteps = 100000;
 
-TEST(ServiceLifecycle, CancellationMidStreamStopsTheServersWork) {
+/// The streaming tests run greedy (lookahead 1) and with a horizon (5): same flow control and
+/// cancellation.
+class ServiceStreaming : public ::testing::TestWithParam<int> {
+ protected:
+  v1::PlanRequest long_request() const {
+    auto req = generated_request("husky_ur5e", "sine", kLongDuration);
+    req.mutable_options()->set_lookahead(GetParam());
+    return req;
+  }
+};
+
+std::string lookahead_name(const ::testing::TestParamInfo<int>& p) {
+  std::string name = "N";  // appended: "N" + to_string() trips g++ 12's -Wrestrict at -O3
+  name += std::to_string(p.param);
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Lookahead, ServiceStreaming, ::testing::Values(1, 5), lookahead_name);
+
+TEST_P(ServiceStreaming, CancellationMidStreamStopsTheServersWork) {
   auto live = start_server(test_config());
   ASSERT_NE(live, nullptr);
   grpc::ClientContext ctx;
-  auto reader = live->stub->Plan(&ctx, generated_request("husky_ur5e", "sine", kLongDuration));
+  auto reader = live->stub->Plan(&ctx, long_request());
   v1::PlanResponse resp;
-  for (int i = 0; i < 20; ++i) ASSERT_TRUE(reader->Read(&resp));
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(reader->Read(&resp));
+    ASSERT_TRUE(resp.has_step());  // one step per message (max_steps_per_message unset)
+    EXPECT_EQ(resp.step().horizon(), static_cast<std::uint32_t>(GetParam())) << "step " << resp.step().step();
+  }
   ctx.TryCancel();
   while (reader->Read(&resp)) {
   }
@@ -38,7 +62,7 @@ TEST(ServiceLifecycle, CancellationMidStreamStopsTheServersWork) {
   EXPECT_EQ(live->server->steps_solved(), solved);
 }
 
-TEST(ServiceLifecycle, ClientThatStopsReadingDoesNotMakeTheServerSolveEverything) {
+TEST_P(ServiceStreaming, ClientThatStopsReadingDoesNotMakeTheServerSolveEverything) {
   auto live = start_server(test_config());
   ASSERT_NE(live, nullptr);
   // Without BDP probing the client's HTTP/2 window stays at its 64 KiB default, so what the server
@@ -48,20 +72,24 @@ TEST(ServiceLifecycle, ClientThatStopsReadingDoesNotMakeTheServerSolveEverything
   auto channel = grpc::CreateCustomChannel(live->address(), grpc::InsecureChannelCredentials(), args);
   auto stub = v1::PlannerService::NewStub(channel);
   grpc::ClientContext ctx;
-  auto reader = stub->Plan(&ctx, generated_request("husky_ur5e", "sine", kLongDuration));
+  auto reader = stub->Plan(&ctx, long_request());
   v1::PlanResponse resp;
   ASSERT_TRUE(reader->Read(&resp));
-  // Wait for the solver to block on the full queue: the count stops growing well short of the path.
+  // Wait for the solver to block on the full queue: the count stops growing well short of the path
+  // (unchanged for 200 ms: a lookahead step on a loaded machine may take tens of ms).
   std::uint64_t last = 0;
-  for (int i = 0; i < 200; ++i) {
+  int unchanged = 0;
+  for (int i = 0; i < 1000 && unchanged < 10; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const auto now = live->server->steps_solved();
-    if (now == last && now > 0) break;
+    unchanged = now == last && now > 0 ? unchanged + 1 : 0;
     last = now;
   }
   // The queue (256 steps) + a 64 KiB window of ~300 B steps (~220) + the step being solved.
   const auto held = live->server->steps_solved();
   EXPECT_LT(held, 2000u) << "the server did not stop solving for a reader that stopped reading";
+  // It stopped because the queue was full, not because it was slow.
+  EXPECT_GE(held, 256u) << "the server stopped before its queue of solved steps was full";
   std::printf("steps solved while the reader paused: %llu of %llu\n", static_cast<unsigned long long>(held),
               static_cast<unsigned long long>(kLongSteps));
   ctx.TryCancel();

@@ -2,6 +2,7 @@
 // states as measurements it still does; fed with a perturbed state its next step starts there.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "service_test_support.hpp"
@@ -147,6 +148,138 @@ TEST_F(ServiceTrack, PerturbedMeasuredStateIsWhereTheNextStepStarts) {
   ASSERT_TRUE(planner->set_measured_state(sent).ok());
   const auto want = planner->step(path_[kAt].pose, path_[kAt].t, path_[kAt].t - path_[kAt - 1].t);
   for (int k = 0; k < u.size(); ++k) EXPECT_EQ(u(k), want.u(k)) << k;
+}
+
+}  // namespace
+}  // namespace slithers::testing
+
+namespace slithers::testing {
+namespace {
+
+constexpr int kLookahead = 5;
+
+/// Lookahead in Track: a session whose goals carry the next goals of the path as their preview
+/// plans what Plan plans on that path, on both base kinds.
+class ServiceTrackLookahead : public ::testing::TestWithParam<const char*> {
+ protected:
+  void SetUp() override {
+    live_ = start_server(test_config());
+    ASSERT_NE(live_, nullptr);
+    path::GeneratorParams params;
+    params.duration = kDuration;
+    auto p = path::generate("vertical_helix", params);
+    ASSERT_TRUE(p.ok());
+    for (const auto& tp : *p) {
+      v1::TimedPose wire;
+      convert::to_proto(tp, &wire);
+      wire_.push_back(wire);
+    }
+  }
+
+  v1::PlannerOptions options() const {
+    v1::PlannerOptions o;
+    o.set_dt(0.1);
+    o.set_lookahead(kLookahead);
+    return o;
+  }
+
+  PlanOutcome plan() const {
+    v1::PlanRequest req;
+    req.set_robot_name(GetParam());
+    *req.mutable_options() = options();
+    for (const auto& w : wire_) *req.mutable_path()->mutable_poses()->add_poses() = w;
+    return run_plan(*live_->stub, req);
+  }
+
+  /// Goal i with the next `preview` goals of the path (fewer near its end) as its preview.
+  std::vector<v1::StepResult> track(std::size_t preview, grpc::Status* status) const {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    auto stream = live_->stub->Track(&ctx);
+    v1::TrackRequest start;
+    start.mutable_start()->set_robot_name(GetParam());
+    *start.mutable_start()->mutable_options() = options();
+    EXPECT_TRUE(stream->Write(start));
+    std::vector<v1::StepResult> out;
+    for (std::size_t i = 0; i < wire_.size(); ++i) {
+      v1::TrackRequest req;
+      auto* g = req.mutable_goal();
+      g->set_t(wire_[i].t());
+      *g->mutable_goal() = wire_[i].pose();
+      for (std::size_t j = i + 1; j < std::min(wire_.size(), i + 1 + preview); ++j) {
+        auto* p = g->add_preview();
+        p->set_t(wire_[j].t());
+        *p->mutable_pose() = wire_[j].pose();
+      }
+      if (!stream->Write(req)) break;
+      v1::TrackResponse resp;
+      if (!stream->Read(&resp)) break;
+      out.push_back(resp.step());
+    }
+    stream->WritesDone();
+    *status = stream->Finish();
+    return out;
+  }
+
+  std::unique_ptr<LiveServer> live_;
+  std::vector<v1::TimedPose> wire_;
+};
+
+INSTANTIATE_TEST_SUITE_P(BuiltinRobots, ServiceTrackLookahead, ::testing::Values("husky_ur5e", "holonomic_ur5e"));
+
+/// got and want step by step: u bit for bit, the same horizon.
+::testing::AssertionResult same_steps(const std::vector<v1::StepResult>& got, const std::vector<v1::StepResult>& want) {
+  if (got.size() != want.size()) return ::testing::AssertionFailure() << got.size() << " steps, want " << want.size();
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    if (got[i].horizon() != want[i].horizon()) {
+      return ::testing::AssertionFailure() << "step " << i << ": horizon " << got[i].horizon() << ", want "
+                                           << want[i].horizon();
+    }
+    if (got[i].u_size() != want[i].u_size()) return ::testing::AssertionFailure() << "step " << i << ": u size";
+    for (int k = 0; k < got[i].u_size(); ++k) {
+      if (std::memcmp(got[i].u().data() + k, want[i].u().data() + k, sizeof(double)) != 0) {
+        return ::testing::AssertionFailure() << "step " << i << " u[" << k << "]: " << got[i].u(k) << ", want "
+                                             << want[i].u(k) << " (difference " << got[i].u(k) - want[i].u(k) << ")";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST_P(ServiceTrackLookahead, PreviewsReproducePlanBitwise) {
+  const auto planned = plan();
+  ASSERT_TRUE(planned.status.ok()) << planned.status.error_message();
+  ASSERT_EQ(planned.steps.size(), wire_.size());
+  // Plan's horizon: the lookahead, shrinking over the last goals.
+  for (std::size_t i = 0; i < planned.steps.size(); ++i) {
+    EXPECT_EQ(planned.steps[i].horizon(), std::min<std::size_t>(kLookahead, wire_.size() - i)) << "step " << i;
+  }
+  grpc::Status status;
+  // Exactly the N - 1 goals a horizon uses, and more than that (the rest is ignored).
+  for (const std::size_t preview : {std::size_t{kLookahead - 1}, std::size_t{kLookahead + 3}}) {
+    const auto got = track(preview, &status);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_TRUE(same_steps(got, planned.steps)) << "preview " << preview;
+  }
+}
+
+TEST_P(ServiceTrackLookahead, ShorterPreviewShortensTheHorizon) {
+  const auto planned = plan();
+  ASSERT_TRUE(planned.status.ok()) << planned.status.error_message();
+  grpc::Status status;
+  // Without a preview each step is greedy, whatever the lookahead: not Plan's lookahead steps.
+  const auto greedy = track(0, &status);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(greedy.size(), wire_.size());
+  for (const auto& s : greedy) EXPECT_EQ(s.horizon(), 1u) << "step " << s.step();
+  EXPECT_FALSE(same_steps(greedy, planned.steps));
+  // Two goals ahead: a horizon of three (fewer at the end).
+  const auto short_preview = track(2, &status);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(short_preview.size(), wire_.size());
+  for (std::size_t i = 0; i < short_preview.size(); ++i) {
+    EXPECT_EQ(short_preview[i].horizon(), std::min<std::size_t>(3, wire_.size() - i)) << "step " << i;
+  }
 }
 
 }  // namespace
