@@ -421,7 +421,8 @@ TrackSession& TrackSession::operator=(TrackSession&&) noexcept = default;
 const std::string& TrackSession::replica() const { return impl_->replica; }
 
 Result<TrackReply> TrackSession::step(const lie::SE3& world_T_goal, double t, double dt,
-                                      const std::optional<optim::State>& measured) {
+                                      const std::optional<optim::State>& measured,
+                                      std::span<const path::TimedPose> preview) {
   auto& im = *impl_;
   if (im.failed) return *im.failed;
   if (im.closed) return Error{Code::kFailedPrecondition, "track: the session is finished"};
@@ -431,6 +432,11 @@ Result<TrackReply> TrackSession::step(const lie::SE3& world_T_goal, double t, do
   convert::to_proto(world_T_goal, g->mutable_goal());
   if (dt > 0.0) g->set_dt(dt);
   if (measured) *g->mutable_measured() = convert::to_proto(*measured);
+  for (const auto& p : preview) {
+    auto* pp = g->add_preview();
+    pp->set_t(p.t);
+    convert::to_proto(p.pose, pp->mutable_pose());
+  }
   if (!im.stream->Write(req)) return im.finish_with_status();
   v1::TrackResponse resp;
   if (!im.stream->Read(&resp)) return im.finish_with_status();

@@ -25,6 +25,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -189,8 +190,11 @@ class TrackSession {
   /// Sends the goal world_T_goal for path time t (s), reached after dt seconds (<= 0: t minus
   /// the previous goal's t; for the first goal the options' dt), optionally with the robot's
   /// measured state so that this step starts from reality; waits for the server's answer.
+  /// `preview`: the goals known after this one (times after t, increasing; at most 100), the
+  /// horizon of a lookahead step (TrackRequest.options.lookahead = N uses the first N - 1).
   Result<TrackReply> step(const lie::SE3& world_T_goal, double t, double dt = 0.0,
-                          const std::optional<optim::State>& measured = std::nullopt);
+                          const std::optional<optim::State>& measured = std::nullopt,
+                          std::span<const path::TimedPose> preview = {});
   /// Half-closes the stream and returns the call's final status.
   Status finish();
   /// The replica serving this stream.
