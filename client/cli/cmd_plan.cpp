@@ -92,15 +92,18 @@ int plan(const Context& ctx, const PlanCmdFlags& pf) {
   // Keep the steps only when a file needs them (a long path costs ~1 KB per step).
   hooks.keep_steps = !pf.csv.empty() || !pf.report.empty();
   StepReasons reasons(*m, f.steady_start);
-  hooks.on_step = [&progress, &statuses, &reasons](const optim::StepResult& s, const client::Attempt& a) {
+  HorizonRange horizon;
+  hooks.on_step = [&progress, &statuses, &reasons, &horizon](const optim::StepResult& s, const client::Attempt& a) {
     progress.step(s, a.replica);
     ++statuses[std::string(optim::to_string(s.status))];
     reasons.add(s);
+    horizon.add(s);
     return !interrupted();
   };
-  hooks.on_retry = [&progress, &statuses, &reasons](const client::Attempt& next, const Error& why) {
+  hooks.on_retry = [&progress, &statuses, &reasons, &horizon](const client::Attempt& next, const Error& why) {
     statuses.clear();
     reasons.clear();
+    horizon.clear();
     progress.restart(next.number, fmt::format("{}: {}", code_name(why.code), why.message));
   };
   catch_interrupts();
@@ -117,6 +120,7 @@ int plan(const Context& ctx, const PlanCmdFlags& pf) {
   std::cout << fmt::format("planned {} steps of {} for robot '{}' on replica {} (attempt {}): {}\n",
                            r->steps_solved, path_label, f.robot, r->attempt.replica.empty() ? "?" : r->attempt.replica,
                            r->attempt.number, status_counts(statuses));
+  std::cout << horizon.text(setup->options.lookahead) << "\n";
   reasons.print(std::cout);
   int exit_code = kExitOk;
   if (!pf.csv.empty()) {

@@ -216,6 +216,9 @@ int plan_batch(const Context& ctx, const BatchFlags& bf) {
   std::cout << fmt::format("plan-batch: {} of {} paths planned, {} failed; {} of the planned with steps not "
                            "converged in the steady state\n",
                            ok, items.size(), items.size() - ok, unconverged);
+  std::cout << fmt::format("  lookahead {}{}\n", setup->options.lookahead,
+                           setup->options.lookahead > 1 ? " (the horizon shrinks over each path's last steps)"
+                                                        : " (greedy)");
   if (!per_replica.empty()) {
     std::cout << "  by replica:";
     for (const auto& [rep, n] : per_replica) std::cout << fmt::format(" {}={}", rep, n);

@@ -54,6 +54,11 @@ void add_planner_flags(CLI::App& cmd, PlanFlags& f) {
   cmd.add_option("--max-iterations", f.max_iterations, "Iteration cap per step")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  cmd.add_option("--lookahead", f.lookahead,
+                 "Lookahead (receding horizon) in steps: each step optimises its goal and the next N - 1 "
+                 "together and applies the first; 1 = the greedy step. N > 1 needs --algorithm newton")
+      ->capture_default_str()
+      ->check(CLI::Range(1, optim::kMaxLookahead));
   cmd.add_option("--start-u", f.start_u, "Start state: one value per variable (default all zero, base at origin)");
   cmd.add_option("--steady-start", f.steady_start, "Start (s) of the steady-state window of the metrics")
       ->capture_default_str()
@@ -94,6 +99,7 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, 
   o.algorithm = *alg;
   o.tolerance = f.tolerance;
   o.max_iterations = f.max_iterations;
+  o.lookahead = f.lookahead;
   if (!f.start_u.empty()) {
     auto start = parse_start_state(f.start_u, m);
     if (!start) return std::move(start).error();

@@ -36,6 +36,7 @@ struct PlanFlags {
   std::string algorithm{optim::to_string(optim::PlannerOptions{}.algorithm)};
   double tolerance = optim::PlannerOptions{}.tolerance;
   int max_iterations = optim::PlannerOptions{}.max_iterations;
+  int lookahead = optim::PlannerOptions{}.lookahead;
   double steady_start = metrics::kDefaultSteadyStart;
   unsigned steps_per_message = 16;
   bool quiet = false;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <ostream>
 #include <string_view>
@@ -13,7 +14,7 @@ namespace slithers::cli {
 
 Error cli_field_error(Error error) {
   // Longest prefix first where one is a prefix of another.
-  static constexpr std::array<std::pair<std::string_view, std::string_view>, 12> kFlags = {{
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 13> kFlags = {{
       {"options.lambda_e", "--lambda-e"},
       {"options.lambda_v", "--lambda-v"},
       {"options.lambda_p", "--lambda-p"},
@@ -24,6 +25,7 @@ Error cli_field_error(Error error) {
       {"options.max_iterations", "--max-iterations"},
       {"options.error_model", "--error-model"},
       {"options.algorithm", "--algorithm"},
+      {"options.lookahead", "--lookahead"},
       {"start.u", "--start-u"},
       {"steady_start", "--steady-start"},
   }};
@@ -36,6 +38,18 @@ Error cli_field_error(Error error) {
     }
   }
   return error;
+}
+
+void HorizonRange::add(const optim::StepResult& step) {
+  min_ = min_ == 0 ? step.horizon : std::min(min_, step.horizon);
+  max_ = std::max(max_, step.horizon);
+}
+
+std::string HorizonRange::text(int lookahead) const {
+  if (lookahead <= 1) return "lookahead 1 (greedy)";
+  if (max_ == 0) return fmt::format("lookahead {}: no steps", lookahead);
+  if (min_ == max_) return fmt::format("lookahead {}: horizon {} step{}", lookahead, max_, max_ == 1 ? "" : "s");
+  return fmt::format("lookahead {}: horizon {} to {} steps", lookahead, min_, max_);
 }
 
 std::string StepReasons::reason(const optim::StepResult& step, const model::RobotModel& model) {

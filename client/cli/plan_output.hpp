@@ -20,6 +20,19 @@ namespace slithers::cli {
 /// "start.u: ..." -> "--start-u: ...". Other messages are returned unchanged.
 Error cli_field_error(Error error);
 
+/// The horizon a plan used: its lookahead and the range of StepResult::horizon over its steps.
+class HorizonRange {
+ public:
+  void add(const optim::StepResult& step);
+  void clear() { *this = HorizonRange(); }
+  /// "lookahead 1 (greedy)"; "lookahead 5: horizon 5 steps"; "lookahead 5: horizon 1 to 5 steps"
+  /// where it shrank (near the end of the path).
+  std::string text(int lookahead) const;
+
+ private:
+  int min_ = 0, max_ = 0;
+};
+
 /// Counts the steps that did not converge, by reason, over a plan.
 class StepReasons {
  public:

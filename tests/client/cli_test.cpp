@@ -4,6 +4,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -83,8 +84,9 @@ TEST(CliHelpTest, EverySubcommandHasHelp) {
   }
   const auto plan = run_cli({"plan", "--help"});
   for (const char* flag : {"--robot", "--path", "--path-file", "--duration", "--dt", "--lambda-e", "--error-model",
-                           "--algorithm", "--tolerance", "--csv", "--report", "--server"})
+                           "--algorithm", "--tolerance", "--lookahead", "--csv", "--report", "--server"})
     EXPECT_TRUE(contains(plan.out, flag)) << flag;
+  EXPECT_TRUE(contains(run_cli({"plan-batch", "--help"}).out, "--lookahead"));
   EXPECT_TRUE(contains(run_cli({"--help"}).out, "Exit codes"));
 }
 
@@ -99,6 +101,20 @@ TEST(CliUsageTest, BadCommandLinesExitTwo) {
   EXPECT_TRUE(contains(none.err, "--path")) << none.err;
   EXPECT_EQ(run_cli({"plan", "--robot", "x", "--path", "spiral"}).exit_code, kUsage);
   EXPECT_EQ(run_cli({"--lb-policy", "fastest", "health"}).exit_code, kUsage);
+  // --lookahead is checked before connecting (127.0.0.1:1 is no server).
+  for (const char* bad : {"0", "101", "-3", "five", "2.5"}) {
+    for (const char* cmd : {"plan", "plan-batch"}) {
+      std::vector<std::string> args{"--server", "127.0.0.1:1", cmd, "--robot", "husky_ur5e", "--lookahead", bad};
+      if (std::string(cmd) == "plan") {
+        args.insert(args.end(), {"--path", "sine"});
+      } else {
+        args.insert(args.end(), {"--path-dir", ".", "--out-dir", "."});
+      }
+      const auto r = run_cli(args);
+      EXPECT_EQ(r.exit_code, kUsage) << cmd << " --lookahead " << bad << ": " << r.err;
+      EXPECT_TRUE(contains(r.err, "--lookahead")) << cmd << " --lookahead " << bad << ": " << r.err;
+    }
+  }
 }
 
 TEST(CliUnreachableTest, NoServerExitsThreeWithAClearMessage) {
@@ -315,6 +331,38 @@ TEST_F(CliTest, PlanSaysWhyStepsDidNotConverge) {
   EXPECT_FALSE(steps->front().active_bounds.empty()) << "the first step drives at its bound";
 }
 
+TEST_F(CliTest, PlanWithLookaheadStatesTheHorizonAndPlansWhatTheCorePlans) {
+  const std::string csv = tmp_.file("lookahead.csv");
+  const auto r = cli({"plan", "--robot", "holonomic_ur5e", "--path", "vertical_helix", "--duration", "2",
+                      "--lookahead", "5", "--csv", csv, "-q"});
+  ASSERT_EQ(r.exit_code, kOk) << r.err;
+  EXPECT_TRUE(contains(r.out, "lookahead 5: horizon 1 to 5 steps")) << r.out;
+  std::istringstream in(read_file(csv));
+  auto steps = io::read_trajectory(in, model::holonomic_ur5e(), csv);
+  ASSERT_TRUE(steps.ok()) << steps.error().message;
+  const auto local = in_process_plan("holonomic_ur5e", "vertical_helix", 2.0, 0.1, 5);
+  const auto greedy = in_process_plan("holonomic_ur5e", "vertical_helix", 2.0, 0.1);
+  ASSERT_EQ(steps->size(), local.size());
+  bool differs_from_greedy = false;
+  for (std::size_t i = 0; i < local.size(); ++i) {
+    EXPECT_EQ((*steps)[i].u, local[i].u) << "step " << i;
+    differs_from_greedy = differs_from_greedy || (*steps)[i].u != greedy[i].u;
+  }
+  EXPECT_TRUE(differs_from_greedy) << "--lookahead 5 planned the greedy plan";
+  // The default is greedy, and says so.
+  const auto plain = cli({"plan", "--robot", "holonomic_ur5e", "--path", "vertical_helix", "--duration", "1", "-q"});
+  ASSERT_EQ(plain.exit_code, kOk) << plain.err;
+  EXPECT_TRUE(contains(plain.out, "lookahead 1 (greedy)")) << plain.out;
+}
+
+TEST_F(CliTest, LookaheadWithAnNloptAlgorithmIsAUsageErrorNamingTheFlag) {
+  const auto r = cli({"plan", "--robot", "husky_ur5e", "--path", "sine", "--duration", "1", "--lookahead", "3",
+                      "--algorithm", "slsqp", "-q"});
+  EXPECT_EQ(r.exit_code, kUsage) << r.err;
+  EXPECT_TRUE(contains(r.err, "--lookahead: lookahead 3 needs algorithm newton")) << r.err;
+  EXPECT_FALSE(contains(r.err, "options.")) << r.err;
+}
+
 TEST_F(CliTest, HealthExitsZeroWhenServing) {
   const auto r = cli({"health"});
   EXPECT_EQ(r.exit_code, kOk) << r.err;
@@ -382,6 +430,31 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
     EXPECT_EQ(steps->size(), 20u);
   }
   EXPECT_TRUE(contains(read_file(summary), "sine.csv,ok,cli-replica")) << read_file(summary);
+  EXPECT_TRUE(contains(ok.out, "lookahead 1 (greedy)")) << ok.out;
+  const std::string look_out = tmp_.file("look_out");
+  const auto look = cli({"plan-batch", "--robot", "husky_ur5e", "--path-dir", in_dir, "--out-dir", look_out,
+                         "--lookahead", "4", "-q"});
+  ASSERT_EQ(look.exit_code, kOk) << look.err << look.out;
+  EXPECT_TRUE(contains(look.out, "lookahead 4 (the horizon shrinks over each path's last steps)")) << look.out;
+  {
+    std::istringstream in(read_file(look_out + "/sine.csv"));
+    auto steps = io::read_trajectory(in, model::husky_ur5e(), "sine");
+    ASSERT_TRUE(steps.ok()) << steps.error().message;
+    std::istringstream greedy_in(read_file(out_dir + "/sine.csv"));
+    auto greedy = io::read_trajectory(greedy_in, model::husky_ur5e(), "greedy sine");
+    ASSERT_TRUE(greedy.ok()) << greedy.error().message;
+    // The path went through its CSV (quaternions), so against the core's plan of the generated
+    // path the match is to round-off, not bit for bit.
+    const auto local = in_process_plan("husky_ur5e", "sine", 2.0, 0.1, 4);
+    ASSERT_EQ(steps->size(), local.size());
+    ASSERT_EQ(greedy->size(), local.size());
+    double from_greedy = 0.0;
+    for (std::size_t i = 0; i < local.size(); ++i) {
+      EXPECT_LT(((*steps)[i].u - local[i].u).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << i;
+      from_greedy = std::max(from_greedy, ((*steps)[i].u - (*greedy)[i].u).lpNorm<Eigen::Infinity>());
+    }
+    EXPECT_GT(from_greedy, 1e-3) << "--lookahead 4 planned the greedy plan";
+  }
 
   // A bad file fails, is reported, and makes the exit code non-zero; the others still succeed.
   write_file(in_dir + "/zz_broken.csv", "t,x,y,z,qw,qx,qy,qz\n0,1,2\n");

@@ -30,7 +30,7 @@ inline path::Path through_proto(path::Path p) {
 
 /// The core planner in-process on a generated path with default options and options.dt = dt.
 inline std::vector<optim::StepResult> in_process_plan(const std::string& robot, const std::string& path_name,
-                                                      double duration, double dt) {
+                                                      double duration, double dt, int lookahead = 1) {
   auto m = model::builtin_model(robot);
   EXPECT_TRUE(m.ok());
   auto shared = model::make_shared_model(*m);
@@ -39,6 +39,7 @@ inline std::vector<optim::StepResult> in_process_plan(const std::string& robot, 
   EXPECT_TRUE(p.ok()) << p.error().message;
   optim::PlannerOptions o;
   o.dt = dt;
+  o.lookahead = lookahead;
   auto steps = optim::plan_all(*shared, *p, o, optim::zero_state(**shared));
   EXPECT_TRUE(steps.ok()) << steps.error().message;
   return steps.ok() ? std::move(steps).value() : std::vector<optim::StepResult>{};
