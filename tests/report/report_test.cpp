@@ -202,6 +202,26 @@ TEST(ReportHtml, SettingsAreShown) {
   const std::string bare = render(c);
   EXPECT_EQ(count(bare, "<th>planner options</th><td><span class=\"na\">not recorded</span></td>"), 1u);
   EXPECT_EQ(bare.find("[25, 25, 25, 25, 25, 25]"), std::string::npos);
+  EXPECT_EQ(count(html, "<th>lookahead (steps optimised together)</th><td>1 (greedy)</td>"), 1u);
+  EXPECT_EQ(bare.find("lookahead"), std::string::npos);
+}
+
+TEST(ReportHtml, SettingsStateTheHorizonUsed) {
+  Case c = make_case(model::husky_ur5e(), 20);
+  optim::PlannerOptions o;
+  o.dt = 0.1;
+  o.lookahead = 5;
+  auto resolved = optim::resolve(o, c.model);
+  ASSERT_TRUE(resolved.ok()) << resolved.error().message;
+  report::ReportSettings s;
+  s.options = *resolved;
+  // As a plan's last steps have it: the horizon shrinks to the goals left.
+  for (std::size_t i = 0; i < c.steps.size(); ++i) c.steps[i].horizon = static_cast<int>(std::min<std::size_t>(5, c.steps.size() - i));
+  EXPECT_EQ(count(render(c, s), "<th>lookahead (steps optimised together)</th><td>5; horizon 1 to 5 steps (shorter "
+                                "where fewer goals were ahead)</td>"),
+            1u);
+  for (auto& step : c.steps) step.horizon = 5;
+  EXPECT_EQ(count(render(c, s), "<th>lookahead (steps optimised together)</th><td>5; horizon 5 steps</td>"), 1u);
 }
 
 TEST(ReportHtml, NamesAreEscaped) {

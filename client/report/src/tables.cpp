@@ -3,6 +3,7 @@
 
 #include "page.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -181,6 +182,26 @@ void section_metrics(std::ostream& out, const Page& p) {
   out << "</tbody></table></section>\n";
 }
 
+namespace {
+
+/// "1 (greedy)", or N with the range of the steps' horizons ("5; horizon 1 to 5 steps, shorter over
+/// the last steps of the path").
+std::string horizon_text(int lookahead, const std::vector<optim::StepResult>& steps) {
+  if (lookahead <= 1) return "1 (greedy)";
+  int lo = lookahead, hi = 0;
+  for (const auto& s : steps) {
+    lo = std::min(lo, s.horizon);
+    hi = std::max(hi, s.horizon);
+  }
+  const std::string n = std::to_string(lookahead);
+  if (hi == 0) return n;
+  if (lo == hi) return n + "; horizon " + std::to_string(hi) + (hi == 1 ? " step" : " steps");
+  return n + "; horizon " + std::to_string(lo) + " to " + std::to_string(hi) +
+         " steps (shorter where fewer goals were ahead)";
+}
+
+}  // namespace
+
 void section_settings(std::ostream& out, const Page& p) {
   const ReportSettings& s = p.settings;
   const auto row = [&](const std::string& name, const std::string& value) {
@@ -205,6 +226,7 @@ void section_settings(std::ostream& out, const Page& p) {
     row("algorithm", escape(std::string(optim::to_string(o.algorithm))));
     row("tolerance", num_or_na(o.tolerance));
     row("max iterations per step", std::to_string(o.max_iterations));
+    row("lookahead (steps optimised together)", horizon_text(o.lookahead, p.steps));
   } else {
     row("dt", num_or_na(s.dt, "s"));
     row("planner options", kNotRecorded);
