@@ -3,7 +3,7 @@
 // metric definitions.
 //
 //   slithers-paper [--dt 0.1|0.2] [--csv-dir DIR] [--algorithm newton|slsqp|...]
-//                  [--error-model geodesic|paper] [--paper-weights] [--check]
+//                  [--error-model geodesic|paper] [--lookahead N] [--paper-weights] [--check]
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -62,6 +62,7 @@ struct CaseResult {
   std::string robot, path;
   metrics::Metrics m;
   double mean_iterations = 0.0;
+  int min_horizon = 0, max_horizon = 0;  ///< StepResult::horizon over the steps
 };
 
 double ours(const metrics::Metrics& m, std::size_t row) {
@@ -97,12 +98,18 @@ int main(int argc, char** argv) {
   CLI::App app{"Reproduces the paper's Table I (six cases) with the SLITHERS core planner"};
   double dt = path::kDefaultStepDuration;  // Table I's
   std::string csv_dir, algorithm = "newton", error_model = "geodesic";
+  int lookahead = optim::PlannerOptions{}.lookahead;
   bool paper_weights = false, check = false;
   app.add_option("--dt", dt, "step duration in s (Table I was computed at 0.1; the text says 0.2)")
       ->check(CLI::PositiveNumber);
   app.add_option("--csv-dir", csv_dir, "write one trajectory CSV per case, <robot>_<path>.csv");
   app.add_option("--algorithm", algorithm, "newton (default), slsqp, lbfgs, mma, ccsaq");
   app.add_option("--error-model", error_model, "geodesic (default) or paper");
+  app.add_option("--lookahead", lookahead,
+                 "receding horizon in steps: each step optimises its goal and the next N - 1 together "
+                 "(1 = the greedy step; N > 1 needs --algorithm newton)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, optim::kMaxLookahead));
   app.add_flag("--paper-weights", paper_weights,
                "use the text's literal weights as motion weights, no posture term, lambda_j = 0.001");
   app.add_flag("--check", check,
@@ -115,6 +122,10 @@ int main(int argc, char** argv) {
   auto em = optim::parse_error_model(error_model);
   if (!alg || !em) {
     fmt::print(stderr, "error: {}\n", !alg ? alg.error().message : em.error().message);
+    return 2;
+  }
+  if (lookahead > 1 && *alg != optim::Algorithm::kNewton) {
+    fmt::print(stderr, "error: --lookahead: lookahead {} needs --algorithm newton, got {}\n", lookahead, algorithm);
     return 2;
   }
   if (!csv_dir.empty()) std::filesystem::create_directories(csv_dir);
@@ -141,6 +152,7 @@ int main(int argc, char** argv) {
       opt.lambda_e = lie::Vec6::Constant(25.0);
       opt.algorithm = *alg;
       opt.error_model = *em;
+      opt.lookahead = lookahead;
       if (paper_weights) {
         const int n = (*model)->num_variables(), nb = (*model)->num_base();
         opt.lambda_v.resize(n);
@@ -156,6 +168,10 @@ int main(int argc, char** argv) {
       }
       CaseResult r{robot, path_name, metrics::compute(**model, *steps, start, metrics::kDefaultSteadyStart), 0.0};
       r.mean_iterations = r.m.mean_iterations;
+      for (const auto& s : *steps) {
+        r.min_horizon = r.min_horizon == 0 ? s.horizon : std::min(r.min_horizon, s.horizon);
+        r.max_horizon = std::max(r.max_horizon, s.horizon);
+      }
       if (!csv_dir.empty()) {
         const std::string file = fmt::format("{}/{}_{}.csv", csv_dir, robot, path_name);
         std::ostringstream out;
@@ -171,8 +187,9 @@ int main(int argc, char** argv) {
   }
 
   fmt::print("SLITHERS vs the paper's Table I  (dt = {} s, T = 20 s, lambda_e = 25, paper bounds, start at zero; "
-             "algorithm {}, error model {}{})\n",
-             dt, algorithm, error_model, paper_weights ? ", the text's literal weights" : "");
+             "algorithm {}, error model {}, lookahead {}{})\n",
+             dt, algorithm, error_model, lookahead == 1 ? std::string("1 (greedy)") : std::to_string(lookahead),
+             paper_weights ? ", the text's literal weights" : "");
   fmt::print("Ours: proper definitions (Euclidean / geodesic errors, plain finite differences). Paper: its own "
              "definitions (PAPER.md). Ref: the reference code's saved runs at dt = 0.1 on proper definitions.\n\n");
   fmt::print("{:<38}", "metric");
@@ -206,6 +223,10 @@ int main(int argc, char** argv) {
   line("Steady max joint jerk (rad/s^3)", [&](std::size_t c) { return cell(results[c].m.steady_max_joint_jerk); });
   line("Steady max base jerk (m/s^3, rad/s^3)", [&](std::size_t c) { return cell(results[c].m.steady_max_base_jerk); });
   line("Bound violations (steps)", [&](std::size_t c) { return fmt::format("{}", results[c].m.bound_violations); });
+  if (lookahead > 1) {
+    line("Horizon per step (steps, min - max)",
+         [&](std::size_t c) { return fmt::format("{} - {}", results[c].min_horizon, results[c].max_horizon); });
+  }
   line("Iterations per step (mean)", [&](std::size_t c) { return fmt::format("{:.2f}", results[c].mean_iterations); });
   line("Solve time per step, median (us)", [&](std::size_t c) { return fmt::format("{:.1f}", results[c].m.median_solve_us); });
   line("Solve time per step, mean (us)", [&](std::size_t c) { return fmt::format("{:.1f}", results[c].m.mean_solve_us); });
