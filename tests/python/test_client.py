@@ -224,6 +224,41 @@ def test_track_session(client: slithers.Client) -> None:
         session.step(0.3, ref.goal_poses[3])
 
 
+def test_lookahead_plan_and_track_with_previews(client: slithers.Client) -> None:
+    n = 5
+    greedy = client.plan("holonomic_ur5e", "vertical_helix", duration=2.0)
+    assert list(greedy.horizon) == [1] * 20
+    # An explicit path, so that Plan and Track read the same quaternions.
+    ref = client.plan("holonomic_ur5e", (greedy.t, greedy.goal_poses), dt=0.1, lookahead=n)
+    # The horizon shrinks over the last goals of the path.
+    assert list(ref.horizon) == [min(n, 20 - i) for i in range(20)]
+    assert np.abs(ref.u - greedy.u).max() > 1e-3
+    # Track with the next n - 1 goals of that path as each goal's preview plans what Plan plans,
+    # bit for bit (the path as sent: a step's goal_pose is the server's re-encoding of it).
+    t, goals = greedy.t, greedy.goal_poses
+    with client.track("holonomic_ur5e", dt=0.1, lookahead=n) as session:
+        steps = [session.step(t[i], goals[i], preview=[(t[j], goals[j]) for j in range(i + 1, min(20, i + n))])
+                 for i in range(20)]
+    assert [s.horizon for s in steps] == list(ref.horizon)
+    assert np.array_equal(np.array([s.u for s in steps]), ref.u)
+    # Bad values name the field.
+    for bad in (0, 101):
+        with pytest.raises(slithers.InvalidArgument) as e:
+            client.plan("holonomic_ur5e", "sine", duration=1.0, lookahead=bad)
+        assert "options.lookahead" in e.value.message
+    with pytest.raises(slithers.InvalidArgument) as e:
+        client.plan("holonomic_ur5e", "sine", duration=1.0, lookahead=3, algorithm="slsqp")
+    assert "options.lookahead: lookahead 3 needs algorithm newton" in e.value.message
+    with pytest.raises(slithers.InvalidArgument) as e:
+        client.plan("holonomic_ur5e", "sine", duration=1.0, lookahead=2.5)
+    assert "lookahead" in e.value.message
+    session = client.track("holonomic_ur5e", lookahead=n)
+    with pytest.raises(slithers.InvalidArgument) as e:
+        session.step(1.0, ref.goal_poses[0], preview=[(0.5, ref.goal_poses[1])])  # before the goal
+    assert "goal[0].preview[0].t: must be after goal[0].t" in e.value.message
+    session.close()
+
+
 # ----- errors: each status the service uses maps onto its class -----
 
 def test_errors_not_found(client: slithers.Client) -> None:

@@ -86,7 +86,8 @@ def _per_variable(value: Any, n: int, what: str) -> List[float]:
 
 def _options(n_variables: int, dt: Optional[float], lambda_e: Any, lambda_v: Any, lambda_p: Any, posture: Any,
              lambda_j: Optional[float], error_model: Optional[Union[str, int]], algorithm: Optional[Union[str, int]],
-             tolerance: Optional[float], max_iterations: Optional[int]) -> "pb.PlannerOptions":
+             tolerance: Optional[float], max_iterations: Optional[int],
+             lookahead: Optional[int] = None) -> "pb.PlannerOptions":
     o = pb.PlannerOptions()
     if dt is not None:
         o.dt = float(dt)
@@ -105,6 +106,10 @@ def _options(n_variables: int, dt: Optional[float], lambda_e: Any, lambda_v: Any
         o.tolerance = float(tolerance)
     if max_iterations is not None:
         o.max_iterations = int(max_iterations)
+    if lookahead is not None:
+        if isinstance(lookahead, bool) or int(lookahead) != lookahead:
+            raise InvalidArgument(f"lookahead: expected a whole number of steps, got {lookahead!r}")
+        o.lookahead = int(lookahead)
     return o
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import queue
 import threading
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Iterable, List, Optional, Sequence, Tuple
 
 import grpc
 
@@ -125,7 +125,7 @@ class TrackSession:
         return _replica(self._call)
 
     def step(self, t: float, pose: Sequence[float], measured: Optional[StateInput] = None,
-             dt: Optional[float] = None) -> Step:
+             dt: Optional[float] = None, preview: Optional[Iterable[Tuple[float, Sequence[float]]]] = None) -> Step:
         """Plans one step towards ``pose`` and returns it.
 
         Args:
@@ -136,6 +136,9 @@ class TrackSession:
                 and reported in the step's ``start_outside_bounds``.
             dt: duration of this step (s); default ``t`` minus the previous goal's ``t`` (first
                 goal: the session's ``dt`` option).
+            preview: the goals known after this one, ``(t, pose)`` pairs in time order (times
+                after ``t``, increasing; at most 100): the horizon of a lookahead session (its
+                ``lookahead - 1`` first are used). They are not answered: send each again as a goal.
 
         Raises:
             slithers.Error: the session failed (e.g. InvalidArgument naming the bad goal field); the
@@ -147,6 +150,9 @@ class TrackSession:
             goal.dt = float(dt)
         if measured is not None:
             goal.measured.CopyFrom(_state(measured, "measured"))
+        for i, (pt, ppose) in enumerate(preview if preview is not None else ()):
+            p = goal.preview.add(t=float(pt))
+            _set_pose(p.pose, ppose, f"preview[{i}].pose")
         with self._lock:
             if self._closed:
                 raise Error("Track: the session is closed")

@@ -284,8 +284,8 @@ class Client:
                     lambda_e: Any = None, lambda_v: Any = None, lambda_p: Any = None, posture: Any = None,
                     lambda_j: Optional[float] = None, error_model: Optional[str] = None,
                     algorithm: Optional[str] = None, tolerance: Optional[float] = None,
-                    max_iterations: Optional[int] = None, steady_start: Optional[float] = None,
-                    steps_per_message: int = 16, request_id: str = "",
+                    max_iterations: Optional[int] = None, lookahead: Optional[int] = None,
+                    steady_start: Optional[float] = None, steps_per_message: int = 16, request_id: str = "",
                     timeout: Optional[float] = None) -> PlanStream:
         """Starts a plan and returns its steps as they are solved (a :class:`PlanStream`).
 
@@ -298,7 +298,8 @@ class Client:
         req, names = self._plan_request(
             robot, path, dt, duration, path_a, path_b, start, steady_start, steps_per_message, request_id,
             dict(lambda_e=lambda_e, lambda_v=lambda_v, lambda_p=lambda_p, posture=posture, lambda_j=lambda_j,
-                 error_model=error_model, algorithm=algorithm, tolerance=tolerance, max_iterations=max_iterations))
+                 error_model=error_model, algorithm=algorithm, tolerance=tolerance, max_iterations=max_iterations,
+                 lookahead=lookahead))
         call = self._stub.Plan(req, timeout=timeout if timeout is not None else self.plan_timeout,
                                metadata=self._metadata)
         return PlanStream(call, names)
@@ -308,8 +309,9 @@ class Client:
              path_b: Optional[float] = None, lambda_e: Any = None, lambda_v: Any = None, lambda_p: Any = None,
              posture: Any = None, lambda_j: Optional[float] = None, error_model: Optional[str] = None,
              algorithm: Optional[str] = None, tolerance: Optional[float] = None,
-             max_iterations: Optional[int] = None, steady_start: Optional[float] = None,
-             steps_per_message: int = 16, request_id: str = "", timeout: Optional[float] = None) -> PlanResult:
+             max_iterations: Optional[int] = None, lookahead: Optional[int] = None,
+             steady_start: Optional[float] = None, steps_per_message: int = 16, request_id: str = "",
+             timeout: Optional[float] = None) -> PlanResult:
         """Plans a whole path and returns every step and the summary.
 
         Args:
@@ -334,6 +336,10 @@ class Client:
             algorithm: ``"newton"`` (default), ``"slsqp"``, ``"lbfgs"``, ``"mma"``, ``"ccsaq"``.
             tolerance: pose error at which a step has converged (default 1e-9).
             max_iterations: iteration cap per step (default 200).
+            lookahead: receding horizon in steps, 1..100 (default 1, the greedy step): each step
+                optimises its goal and the next ``lookahead - 1`` goals of the path together and
+                applies the first; ``Step.horizon`` says how many it used (fewer near the end).
+                Above 1 it needs ``algorithm="newton"``.
             steady_start: start (s) of the summary's steady-state window (default 2).
             steps_per_message: solved steps that may share one response message (throughput).
             request_id: id for the server's logs.
@@ -350,7 +356,7 @@ class Client:
                                   path_b=path_b, lambda_e=lambda_e, lambda_v=lambda_v, lambda_p=lambda_p,
                                   posture=posture, lambda_j=lambda_j, error_model=error_model,
                                   algorithm=algorithm, tolerance=tolerance, max_iterations=max_iterations,
-                                  steady_start=steady_start, steps_per_message=steps_per_message,
+                                  lookahead=lookahead, steady_start=steady_start, steps_per_message=steps_per_message,
                                   request_id=request_id, timeout=timeout)
         with stream:
             steps = list(stream)
@@ -361,7 +367,7 @@ class Client:
               dt: Optional[float] = None, lambda_e: Any = None, lambda_v: Any = None, lambda_p: Any = None,
               posture: Any = None, lambda_j: Optional[float] = None, error_model: Optional[str] = None,
               algorithm: Optional[str] = None, tolerance: Optional[float] = None,
-              max_iterations: Optional[int] = None, request_id: str = "",
+              max_iterations: Optional[int] = None, lookahead: Optional[int] = None, request_id: str = "",
               timeout: Optional[float] = None) -> TrackSession:
         """Opens a closed-loop Track session (a :class:`TrackSession`); feed it goals with
         ``session.step(t, pose, measured=...)``.
@@ -371,7 +377,10 @@ class Client:
             start: the state before the first goal (default at rest at the world origin).
             dt: duration of the first step (s) when a goal gives none (default 0.1 s).
             timeout: deadline of the whole session (s); default none.
-            The planner options are those of :meth:`plan`.
+            The planner options are those of :meth:`plan`. With ``lookahead`` > 1 a step's
+            horizon is its goal and the goals given as its ``preview`` (``session.step(t, pose,
+            preview=...)``); sending the next ``lookahead - 1`` goals of a path as each goal's
+            preview plans what :meth:`plan` plans.
 
         Raises:
             NotFound: unknown robot (a hosted name is looked up before the session opens).
@@ -383,7 +392,7 @@ class Client:
         else:
             ts.model.CopyFrom(model)
         ts.options.CopyFrom(_options(len(model.variables), dt, lambda_e, lambda_v, lambda_p, posture, lambda_j,
-                                     error_model, algorithm, tolerance, max_iterations))
+                                     error_model, algorithm, tolerance, max_iterations, lookahead))
         if start is not None:
             ts.start.CopyFrom(_state(start, "start"))
         return TrackSession(self._stub, ts, [v.name for v in model.variables], self._metadata, timeout)

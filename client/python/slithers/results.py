@@ -82,6 +82,8 @@ class Step:
             order: why a step did not converge (speed limits show velocity/acceleration bounds).
         start_outside_bounds: the start/measured state's variables outside their bounds
             (:class:`StateExcess`); empty when inside.
+        horizon: goals optimised together for this step (the ``lookahead`` option, fewer where
+            fewer goals were known ahead); 1 for a greedy step.
         message: the received ``slithers.v1.StepResult`` itself (every field, including any added
             to the proto after this package was written).
     """
@@ -99,6 +101,7 @@ class Step:
     solve_time_us: float
     active_bounds: Tuple[ActiveBound, ...]
     start_outside_bounds: Tuple[StateExcess, ...]
+    horizon: int
     message: "pb.StepResult" = field(repr=False, compare=False)
 
     @classmethod
@@ -111,7 +114,7 @@ class Step:
                                        for b in s.active_bounds),
                    start_outside_bounds=tuple(StateExcess(x.variable, LIMIT_KIND_NAMES.get(x.kind, "unknown"),
                                                           x.amount) for x in s.start_outside_bounds),
-                   message=s)
+                   horizon=max(1, s.horizon), message=s)
 
 
 @dataclass(frozen=True)
@@ -286,6 +289,7 @@ class PlanResult:
         position_error: (N,) m. rotation_error: (N,) rad.
         iterations: (N,) int. solve_time_us: (N,) microseconds.
         status: (N,) str array (``"converged"``, ``"best_effort"``, ``"max_iterations"``, ``"failed"``).
+        horizon: (N,) int, the goals each step optimised together (``lookahead``; 1 = greedy).
         summary: the Table I metrics (:class:`Summary`).
         replica: the replica that planned (``x-slithers-replica``).
     """
@@ -307,6 +311,7 @@ class PlanResult:
         self.iterations = np.array([s.iterations for s in self.steps], dtype=int)
         self.solve_time_us = np.array([s.solve_time_us for s in self.steps], dtype=float)
         self.status = np.array([s.status for s in self.steps], dtype=str)
+        self.horizon = np.array([s.horizon for s in self.steps], dtype=int)
 
     def __len__(self) -> int:
         return len(self.steps)

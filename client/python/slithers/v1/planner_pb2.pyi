@@ -166,7 +166,7 @@ class PlanResponse(_message.Message):
     def __init__(self, step: _Optional[_Union[StepResult, _Mapping]] = ..., batch: _Optional[_Union[StepBatch, _Mapping]] = ..., summary: _Optional[_Union[Summary, _Mapping]] = ...) -> None: ...
 
 class PlannerOptions(_message.Message):
-    __slots__ = ["algorithm", "dt", "error_model", "lambda_e", "lambda_j", "lambda_p", "lambda_v", "max_iterations", "posture", "tolerance"]
+    __slots__ = ["algorithm", "dt", "error_model", "lambda_e", "lambda_j", "lambda_p", "lambda_v", "lookahead", "max_iterations", "posture", "tolerance"]
     ALGORITHM_FIELD_NUMBER: _ClassVar[int]
     DT_FIELD_NUMBER: _ClassVar[int]
     ERROR_MODEL_FIELD_NUMBER: _ClassVar[int]
@@ -174,6 +174,7 @@ class PlannerOptions(_message.Message):
     LAMBDA_J_FIELD_NUMBER: _ClassVar[int]
     LAMBDA_P_FIELD_NUMBER: _ClassVar[int]
     LAMBDA_V_FIELD_NUMBER: _ClassVar[int]
+    LOOKAHEAD_FIELD_NUMBER: _ClassVar[int]
     MAX_ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     POSTURE_FIELD_NUMBER: _ClassVar[int]
     TOLERANCE_FIELD_NUMBER: _ClassVar[int]
@@ -184,10 +185,11 @@ class PlannerOptions(_message.Message):
     lambda_j: float
     lambda_p: _containers.RepeatedScalarFieldContainer[float]
     lambda_v: _containers.RepeatedScalarFieldContainer[float]
+    lookahead: int
     max_iterations: int
     posture: _containers.RepeatedScalarFieldContainer[float]
     tolerance: float
-    def __init__(self, dt: _Optional[float] = ..., lambda_e: _Optional[_Iterable[float]] = ..., lambda_v: _Optional[_Iterable[float]] = ..., lambda_p: _Optional[_Iterable[float]] = ..., posture: _Optional[_Iterable[float]] = ..., lambda_j: _Optional[float] = ..., error_model: _Optional[_Union[ErrorModel, str]] = ..., algorithm: _Optional[_Union[Algorithm, str]] = ..., tolerance: _Optional[float] = ..., max_iterations: _Optional[int] = ...) -> None: ...
+    def __init__(self, dt: _Optional[float] = ..., lambda_e: _Optional[_Iterable[float]] = ..., lambda_v: _Optional[_Iterable[float]] = ..., lambda_p: _Optional[_Iterable[float]] = ..., posture: _Optional[_Iterable[float]] = ..., lambda_j: _Optional[float] = ..., error_model: _Optional[_Union[ErrorModel, str]] = ..., algorithm: _Optional[_Union[Algorithm, str]] = ..., tolerance: _Optional[float] = ..., max_iterations: _Optional[int] = ..., lookahead: _Optional[int] = ...) -> None: ...
 
 class Pose(_message.Message):
     __slots__ = ["orientation", "position"]
@@ -292,11 +294,12 @@ class StepBatch(_message.Message):
     def __init__(self, steps: _Optional[_Iterable[_Union[StepResult, _Mapping]]] = ...) -> None: ...
 
 class StepResult(_message.Message):
-    __slots__ = ["active_bounds", "base_pose", "ee_pose", "goal_pose", "iterations", "position_error", "rotation_error", "solve_time_us", "start_outside_bounds", "status", "step", "t", "u"]
+    __slots__ = ["active_bounds", "base_pose", "ee_pose", "goal_pose", "horizon", "iterations", "position_error", "rotation_error", "solve_time_us", "start_outside_bounds", "status", "step", "t", "u"]
     ACTIVE_BOUNDS_FIELD_NUMBER: _ClassVar[int]
     BASE_POSE_FIELD_NUMBER: _ClassVar[int]
     EE_POSE_FIELD_NUMBER: _ClassVar[int]
     GOAL_POSE_FIELD_NUMBER: _ClassVar[int]
+    HORIZON_FIELD_NUMBER: _ClassVar[int]
     ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     POSITION_ERROR_FIELD_NUMBER: _ClassVar[int]
     ROTATION_ERROR_FIELD_NUMBER: _ClassVar[int]
@@ -310,6 +313,7 @@ class StepResult(_message.Message):
     base_pose: Pose
     ee_pose: Pose
     goal_pose: Pose
+    horizon: int
     iterations: int
     position_error: float
     rotation_error: float
@@ -319,7 +323,7 @@ class StepResult(_message.Message):
     step: int
     t: float
     u: _containers.RepeatedScalarFieldContainer[float]
-    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ...) -> None: ...
+    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ..., horizon: _Optional[int] = ...) -> None: ...
 
 class Summary(_message.Message):
     __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steady_unconverged_steps", "steps_solved", "wall_time_s", "whole"]
@@ -388,16 +392,26 @@ class TimedPose(_message.Message):
     def __init__(self, t: _Optional[float] = ..., pose: _Optional[_Union[Pose, _Mapping]] = ...) -> None: ...
 
 class TrackGoal(_message.Message):
-    __slots__ = ["dt", "goal", "measured", "t"]
+    __slots__ = ["dt", "goal", "measured", "preview", "t"]
     DT_FIELD_NUMBER: _ClassVar[int]
     GOAL_FIELD_NUMBER: _ClassVar[int]
     MEASURED_FIELD_NUMBER: _ClassVar[int]
+    PREVIEW_FIELD_NUMBER: _ClassVar[int]
     T_FIELD_NUMBER: _ClassVar[int]
     dt: float
     goal: Pose
     measured: State
+    preview: _containers.RepeatedCompositeFieldContainer[TrackPreview]
     t: float
-    def __init__(self, t: _Optional[float] = ..., goal: _Optional[_Union[Pose, _Mapping]] = ..., dt: _Optional[float] = ..., measured: _Optional[_Union[State, _Mapping]] = ...) -> None: ...
+    def __init__(self, t: _Optional[float] = ..., goal: _Optional[_Union[Pose, _Mapping]] = ..., dt: _Optional[float] = ..., measured: _Optional[_Union[State, _Mapping]] = ..., preview: _Optional[_Iterable[_Union[TrackPreview, _Mapping]]] = ...) -> None: ...
+
+class TrackPreview(_message.Message):
+    __slots__ = ["pose", "t"]
+    POSE_FIELD_NUMBER: _ClassVar[int]
+    T_FIELD_NUMBER: _ClassVar[int]
+    pose: Pose
+    t: float
+    def __init__(self, t: _Optional[float] = ..., pose: _Optional[_Union[Pose, _Mapping]] = ...) -> None: ...
 
 class TrackRequest(_message.Message):
     __slots__ = ["goal", "start"]
