@@ -2,9 +2,11 @@
 // models, plans equal to the core planner in-process, errors, cancellation, retry, Track, health.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <thread>
 
@@ -348,6 +350,40 @@ TEST_F(ClientTest, TrackFedWithThePlansGoalsReproducesThePlan) {
   EXPECT_TRUE(session->finish().ok());
   EXPECT_EQ(session->replica(), "replica-a");
   EXPECT_TRUE(same_steps(tracked, local));
+}
+
+TEST_F(ClientTest, TrackWithPreviewsReproducesTheLookaheadPlan) {
+  constexpr int kLookahead = 4;
+  auto c = make_client(address());
+  const auto goals = path::generate("vertical_helix", {2.0, 0.1});
+  ASSERT_TRUE(goals.ok());
+  auto model = model::make_shared_model(model::holonomic_ur5e());
+  ASSERT_TRUE(model.ok());
+  optim::PlannerOptions o;
+  o.dt = 0.1;
+  o.lookahead = kLookahead;
+  // The goals and their previews travel as quaternions: plan what the server received.
+  auto local = optim::plan_all(*model, through_proto(*goals), o, optim::zero_state(**model));
+  ASSERT_TRUE(local.ok()) << local.error().message;
+  client::TrackRequest req;
+  req.robot = "holonomic_ur5e";
+  req.options = o;
+  auto session = c.track(req);
+  ASSERT_TRUE(session.ok()) << session.error().message;
+  std::vector<optim::StepResult> tracked;
+  const std::span<const path::TimedPose> all(*goals);
+  for (std::size_t i = 0; i < goals->size(); ++i) {
+    const auto preview = all.subspan(i + 1, std::min<std::size_t>(kLookahead - 1, goals->size() - i - 1));
+    auto reply = session->step((*goals)[i].pose, (*goals)[i].t, 0.0, std::nullopt, preview);
+    ASSERT_TRUE(reply.ok()) << reply.error().message;
+    tracked.push_back(*reply);
+  }
+  EXPECT_TRUE(session->finish().ok());
+  EXPECT_TRUE(same_steps(tracked, *local));
+  for (std::size_t i = 0; i < tracked.size(); ++i) {
+    EXPECT_EQ(tracked[i].horizon, std::min<int>(kLookahead, static_cast<int>(goals->size() - i))) << "step " << i;
+    EXPECT_EQ(tracked[i].horizon, (*local)[i].horizon) << "step " << i;
+  }
 }
 
 TEST_F(ClientTest, TrackWithAMeasuredStateStartsFromIt) {
