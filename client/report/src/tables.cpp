@@ -184,8 +184,8 @@ void section_metrics(std::ostream& out, const Page& p) {
 
 namespace {
 
-/// "1 (greedy)", or N with the range of the steps' horizons ("5; horizon 1 to 5 steps, shorter over
-/// the last steps of the path").
+/// "1 (greedy)", or N with the range of the steps' horizons: "5; horizon 5 steps", or "5; horizon 1
+/// to 5 steps (shorter where fewer goals were ahead)" when it shrank (the last steps of a path).
 std::string horizon_text(int lookahead, const std::vector<optim::StepResult>& steps) {
   if (lookahead <= 1) return "1 (greedy)";
   int lo = lookahead, hi = 0;
