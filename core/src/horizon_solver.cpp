@@ -44,10 +44,21 @@
 //    in the free inputs changes with the held set and is lost at a singularity), and each stage
 //    would switch to a penalty branch where its goal is out of reach, with no common merit. The
 //    price is linear convergence in the multipliers and in the directions the Gauss-Newton model
-//    gets wrong (the base velocities' own O(h^2) second-order terms are left out): measured
-//    (step_stats lookahead, N = 10) 10-24 Newton iterations per step on most paper paths, 70 on
-//    the differential-drive sine that sits on the UR5e's wrist singularity, against 2-4 for the
-//    greedy step.
+//    gets wrong (the base velocities' own O(h^2) second-order terms are left out).
+//  * One Newton step per multiplier update, not an inner solve to 1e-11 per update: the update
+//    y <- proj_ball(y + rho c) after every step is the proximal method of multipliers with an
+//    inexact (one-step) inner solve; its fixed points are the same (a step below kInnerStep and
+//    multipliers that no longer move), and no Newton step is spent polishing a primal point for
+//    multipliers that are about to change. The stages after the first stop at
+//    HorizonProblem::plan_tolerance (they are the next step's warm start), stage 0 at `tolerance`.
+//    Measured (step_stats lookahead --repeat 3, N = 10, median Newton iterations per step): 10-25
+//    on the paper paths and 8 on the jump path (the nested scheme: 10-24, and 70 on the
+//    differential-drive sine at the UR5e's wrist singularity, now 14), against 2-4 for the greedy
+//    step. Tried and left: rho = 1e4 (more iterations on every path), rho = 3e2 (-10 % on most
+//    paths, worse on the wrist-singular sine and the jump path), a per-stage fallback to
+//    Gauss-Newton where the second-order terms make one stage indefinite (no fewer iterations).
+//    The remaining cost is the Riccati recursion's state (6 + 3 n = 33 for the holonomic robot
+//    with jerk): ~100 us per Newton step at N = 10, ten times a whole greedy step.
 
 #include "horizon_solver.hpp"
 
@@ -150,11 +161,8 @@ using VecX = Eigen::VectorXd;
 /// term's curvature rho W^2 |J|^2 ~ 6e5 against f's ~0.1), small enough that the Newton systems
 /// stay well conditioned (~1e7).
 constexpr double kRho = 1e3;
-constexpr int kMaxOuter = 40;
 /// Inner Newton iteration is converged when its step is below this (relative to |U|).
 constexpr double kInnerStep = 1e-11;
-/// The same for the first outer iteration, whose multipliers are then updated.
-constexpr double kFirstInnerStep = 1e-6;
 /// Newton steps per iteration at most, each holding the free variables the last one pushed out.
 constexpr int kMaxHoldPasses = 4;
 
@@ -185,19 +193,23 @@ class Horizon {
     }
     project(U);
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
-    for (int outer = 0; outer < kMaxOuter && iterations_ < p_.max_iterations; ++outer) {
-      // Inexact first inner solve: its multipliers are about to change anyway.
-      inner(U, Y, outer == 0 ? kFirstInnerStep : kInnerStep);
+    const double plan_scale = kRho * std::max(p_.plan_tolerance, p_.tolerance) * p_.weights.minCoeff();
+    const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
+    // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
+    // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
+    while (iterations_ < p_.max_iterations && !failed_) {
+      const Inner r = inner(U, Y, kInnerStep);
+      if (r == Inner::kFailed) break;
       // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
-      double dy = 0.0;
+      double dy0 = 0.0, dy = 0.0;
       rollout(U, [&](int i, const lie::Vec6& c) {
         auto& y = Y[static_cast<std::size_t>(i)];
         lie::Vec6 yn = y + kRho * c;
         if (yn.norm() > 1.0) yn.normalize();
-        dy = std::max(dy, (yn - y).norm());
+        (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
         y = yn;
       });
-      if (dy <= cscale && outer > 0) break;  // (after an exact inner solve)
+      if (dy0 <= cscale && dy <= plan_scale && (r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step))) break;
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {
@@ -440,16 +452,6 @@ class Horizon {
     }
   }
 
-  /// st.L + st.Lc (Lc over [xi; u] only).
-  const MatX& with_curvature(const Stage& st) {
-    Lsum_ = st.L;
-    Lsum_.topLeftCorner<6, 6>() += st.Lc.topLeftCorner<6, 6>();
-    Lsum_.topRightCorner(6, n_) += st.Lc.topRightCorner(6, n_);
-    Lsum_.bottomLeftCorner(n_, 6) += st.Lc.bottomLeftCorner(n_, 6);
-    Lsum_.bottomRightCorner(n_, n_) += st.Lc.bottomRightCorner(n_, n_);
-    return Lsum_;
-  }
-
   /// Y = P A (P: nx columns over x'): column block xi -> P_xi' Axi, h_s -> P_{h_{s+1}'}, h_nh -> 0.
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
@@ -462,24 +464,17 @@ class Horizon {
     Y.noalias() = P.leftCols<6>() * st.Bxi;
     Y += P.middleCols(6, n_);
   }
-  /// A^T Y (Y: nx rows over x').
-  template <class Mat>
-  MatX At(const Stage& st, const Mat& Y) const {
-    MatX Z(nx_, Y.cols());
-    Z.template topRows<6>().noalias() = st.Axi.transpose() * Y.template topRows<6>();
-    for (int k = 1; k < nh_; ++k) Z.middleRows(6 + (k - 1) * n_, n_) = Y.middleRows(6 + k * n_, n_);
-    Z.bottomRows(n_).setZero();
-    return Z;
+  /// Z += A^T Y, Z += B^T Y (Y over x' rows), without temporaries of Z's size.
+  template <class Mat, class Out>
+  void add_At(const Stage& st, const Mat& Y, Out& Z) const {
+    Z.template topRows<6>().noalias() += st.Axi.transpose() * Y.template topRows<6>();
+    for (int k = 1; k < nh_; ++k) Z.middleRows(6 + (k - 1) * n_, n_) += Y.middleRows(6 + k * n_, n_);
   }
-  VecX At(const Stage& st, const VecX& y) const { return At<VecX>(st, y); }
-  /// B^T Y.
-  template <class Mat>
-  MatX Bt(const Stage& st, const Mat& Y) const {
-    MatX Z = Y.middleRows(6, n_);
+  template <class Mat, class Out>
+  void add_Bt(const Stage& st, const Mat& Y, Out& Z) const {
+    Z += Y.middleRows(6, n_);
     Z.noalias() += st.Bxi.transpose() * Y.template topRows<6>();
-    return Z;
   }
-  VecX Bt(const Stage& st, const VecX& y) const { return Bt<VecX>(st, y); }
 
   /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
   /// With it, each stage's second-order part (add_curvature), which needs the costates.
@@ -488,8 +483,14 @@ class Horizon {
     for (int i = M_ - 1; i >= 0; --i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
       add_curvature(st, lam);
-      G[static_cast<std::size_t>(i)] = st.l.tail(n_) + Bt(st, lam);
-      lam = st.l.head(nx_) + At(st, lam);
+      VecX& g = qu_;
+      g = st.l.tail(n_);
+      add_Bt(st, lam, g);
+      G[static_cast<std::size_t>(i)] = g;
+      VecX& next = qx_;
+      next = st.l.head(nx_);
+      add_At(st, lam, next);
+      lam.swap(next);
     }
   }
 
@@ -505,22 +506,34 @@ class Horizon {
       Stage& st = st_[static_cast<std::size_t>(i)];
       A_x(P, st, PA_);
       B_u(P, st, PB_);
-      const MatX& Ls = curvature ? with_curvature(st) : st.L;
+      // Q = L (+ Lc) + [A B]^T P [A B], accumulated in place (A^T, B^T by their blocks).
       MatX& Qxx = Qxx_;
       MatX& Qux = Qux_;
       MatX& Quu = Quu_;
-      Qxx = Ls.topLeftCorner(nx_, nx_);
-      Qxx += At(st, PA_);
-      Qux = Ls.bottomLeftCorner(n_, nx_);
-      Qux += Bt(st, PA_);
-      Quu = Ls.bottomRightCorner(n_, n_);
-      Quu += Bt(st, PB_);
+      VecX& qx = qx_;
+      VecX& qu = qu_;
+      Qxx = st.L.topLeftCorner(nx_, nx_);
+      add_At(st, PA_, Qxx);
+      Qux = st.L.bottomLeftCorner(n_, nx_);
+      add_Bt(st, PA_, Qux);
+      Quu = st.L.bottomRightCorner(n_, n_);
+      add_Bt(st, PB_, Quu);
+      if (curvature) {
+        Qxx.topLeftCorner<6, 6>() += st.Lc.topLeftCorner<6, 6>();
+        Qux.leftCols<6>() += st.Lc.bottomLeftCorner(n_, 6);
+        Quu += st.Lc.bottomRightCorner(n_, n_);
+      }
       Quu.diagonal().array() += reg;
-      VecX qx = st.l.head(nx_) + At(st, pv);
-      const VecX qu = st.l.tail(n_) + Bt(st, pv);
-      // Pins du(j) = G x: the held side as a function of the same variable one and two stages back.
-      int free_idx[model::kMaxVariables];
-      int nf = 0;
+      qx = st.l.head(nx_);
+      add_At(st, pv, qx);
+      qu = st.l.tail(n_);
+      add_Bt(st, pv, qu);
+      // Pins du(j) = G x: the held side as a function of the same variable one and two stages
+      // back, so row j of G has two entries, g1 at slot(1, j) and g2 at slot(2, j). Substituted:
+      // Qxx += G^T Qux + Qux^T G + G^T Quu G = G^T R + R^T G with R = Qux + 1/2 Quu G,
+      // Qux += Quu G, qx += G^T qu, each by its few columns.
+      int free_idx[model::kMaxVariables], held_idx[model::kMaxVariables];
+      int nf = 0, nh = 0;
       st.K.setZero(n_, nx_);
       for (int j = 0; j < n_; ++j) {
         const int hj = st.held[j];
@@ -528,15 +541,31 @@ class Horizon {
           free_idx[nf++] = j;
           continue;
         }
+        held_idx[nh++] = j;
         st.K(j, slot(1, j)) = hj == 1 ? st.box.dlower1(j) : st.box.dupper1(j);
         st.K(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
       }
-      if (nf < n_) {
-        const MatX& G = st.K;  // the pins' rows, zero for the free variables
-        const MatX QuuG = Quu * G;
-        Qxx += G.transpose() * Qux + Qux.transpose() * G + G.transpose() * QuuG;
-        Qux += QuuG;
-        qx += G.transpose() * qu;
+      if (nh > 0) {
+        MatX& R = R_;
+        R = Qux;
+        for (int a = 0; a < nh; ++a) {
+          const int j = held_idx[a];
+          for (int s = 1; s <= 2; ++s) R.col(slot(s, j)) += 0.5 * st.K(j, slot(s, j)) * Quu.col(j);
+        }
+        for (int a = 0; a < nh; ++a) {
+          const int j = held_idx[a];
+          for (int s = 1; s <= 2; ++s) {
+            const int c = slot(s, j);
+            const double g = st.K(j, c);
+            Qxx.row(c) += g * R.row(j);
+            Qxx.col(c) += g * R.row(j).transpose();
+            qx(c) += g * qu(j);
+          }
+        }
+        for (int a = 0; a < nh; ++a) {
+          const int j = held_idx[a];
+          for (int s = 1; s <= 2; ++s) Qux.col(slot(s, j)) += st.K(j, slot(s, j)) * Quu.col(j);
+        }
       }
       st.k.setZero(n_);
       if (nf > 0) {
@@ -544,9 +573,10 @@ class Horizon {
         // the cost-to-go P = Qxx - V^T V, p = qx - V^T v.
         MatX& Qff = Qff_;
         MatX& V = V_;
+        VecX& v = v_;
         Qff.resize(nf, nf);
         V.resize(nf, nx_);
-        VecX v(nf);
+        v.resize(nf);
         for (int a = 0; a < nf; ++a) {
           v(a) = qu(free_idx[a]);
           V.row(a) = Qux.row(free_idx[a]);
@@ -585,9 +615,11 @@ class Horizon {
     }
   }
 
-  /// Projected Gauss-Newton on the augmented merit with multipliers Y. false: stopped without
-  /// converging (no descent direction, line search failure or the iteration cap).
-  bool inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y, double step_tol) {
+  enum class Inner { kSmall, kStepped, kStalled, kFailed };
+  /// One projected (Gauss-)Newton step on the augmented merit with multipliers Y: kSmall, the
+  /// step was below step_tol (converged for these Y); kStepped; kStalled, no descent direction or
+  /// the line search failed with Gauss-Newton; kFailed, a non-finite step or no factorisation.
+  Inner inner(std::vector<VecN>& U, const std::vector<lie::Vec6>& Y, double step_tol) {
     std::vector<VecN> G(static_cast<std::size_t>(M_)), D(static_cast<std::size_t>(M_)), trial;
     bool gauss_newton_next = false;
     while (iterations_ < p_.max_iterations) {
@@ -627,7 +659,7 @@ class Horizon {
           reg = reg == 0.0 ? std::max(p_.wp.minCoeff(), 1e-8) : 4.0 * reg;
           if (reg > 1e12) {
             failed_ = true;
-            return false;
+            return Inner::kFailed;
           }
         }
         forward(D);
@@ -655,18 +687,19 @@ class Horizon {
         len = std::max(len, D[static_cast<std::size_t>(i)].lpNorm<Eigen::Infinity>());
         slope += G[static_cast<std::size_t>(i)].dot(D[static_cast<std::size_t>(i)]);
       }
+      last_len_ = len;
       if (!std::isfinite(len)) {
         failed_ = true;
-        return false;
+        return Inner::kFailed;
       }
-      if (!(len > 1e-15 * (1.0 + unorm))) return true;
-      if (!(slope < 0.0)) return false;
-      if (len < step_tol * (1.0 + unorm)) return true;
+      if (!(len > 1e-15 * (1.0 + unorm))) return Inner::kSmall;
+      if (!(slope < 0.0)) return Inner::kStalled;
+      if (len < step_tol * (1.0 + unorm)) return Inner::kSmall;
       if (len < kNewtonRegion) {
         for (int i = 0; i < M_; ++i) U[static_cast<std::size_t>(i)] += D[static_cast<std::size_t>(i)];
         project(U);
-        if (len < step_tol * (1.0 + unorm)) return true;
-        continue;
+        // Below kNewtonRegion the next step would be below kInnerStep: converged for these Y.
+        return Inner::kSmall;
       }
       if (len > kTrustRadius) {
         const double s = kTrustRadius / len;
@@ -685,23 +718,25 @@ class Horizon {
       }
       if (!accepted) {
         project(U);  // restore the boxes of U
-        if (!curvature) return false;
+        if (!curvature) return Inner::kStalled;
         gauss_newton_next = true;  // the second-order model misled the step: retry with Gauss-Newton
         continue;
       }
       U.swap(trial);
+      return Inner::kStepped;
     }
-    return false;
+    return Inner::kStalled;
   }
 
   const HorizonProblem& p_;
   const model::RobotModel& m_;
   const int n_, nb_, M_, nh_, nx_, nz_;
   std::vector<Stage> st_;
-  MatX Lsum_, PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_;
-  VecX pv_;
+  MatX PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_, R_;
+  VecX pv_, qx_, qu_, v_;
   Eigen::LLT<MatX> llt_;
   int iterations_ = 0;
+  double last_len_ = 0.0;
   bool failed_ = false;
 };
 

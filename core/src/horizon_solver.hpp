@@ -51,7 +51,9 @@ struct HorizonProblem {
   /// mu of the squared error term 1/2 mu ||W e_i||^2 added to each stage's exact penalty.
   double error_weight = 0.0;
   std::vector<HorizonStage> stages;
-  double tolerance = 1e-9;
+  double tolerance = 1e-9;  ///< on stage 0's pose error (the step that is applied)
+  /// On the pose errors of the stages after the first (0: `tolerance`); see horizon_solver.cpp.
+  double plan_tolerance = 0.0;
   int max_iterations = 200;
 
   int n() const { return static_cast<int>(wm.size()); }

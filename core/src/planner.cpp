@@ -21,6 +21,13 @@ namespace {
 /// mu = 0 (the exact penalty alone) 0.68x greedy's RMSE and 0.66x its largest error, 0.1: 0.52x /
 /// 0.47x, 1: 0.51x / 0.43x, 10: 0.62x / 0.49x.
 constexpr double kLookaheadErrorWeight = 1.0;
+/// The pose-error tolerance of the horizon's stages after the first (HorizonProblem::
+/// plan_tolerance; stage 0, the step that is applied, keeps PlannerOptions::tolerance): those
+/// stages are only the warm start of the next step, which re-solves them, so converging their
+/// multipliers to 1e-9 buys nothing the next step would keep. 1e-6 is the steady-state
+/// accuracy. Measured (step_stats lookahead, N = 10): median iterations on the differential-drive
+/// sine 59 -> 14, elsewhere -1 to -2; stage 0's steady error unchanged (<= 1e-10).
+constexpr double kLookaheadPlanTolerance = 1e-6;
 
 }  // namespace
 
@@ -68,6 +75,7 @@ struct StepPlanner::Impl {
     hp.soft_lower = problem.soft_lower;
     hp.soft_upper = problem.soft_upper;
     hp.tolerance = options.tolerance;
+    hp.plan_tolerance = kLookaheadPlanTolerance;
     hp.max_iterations = options.max_iterations;
     hp.error_weight = kLookaheadErrorWeight;
     hp.stages.resize(ahead.size() + 1);
