@@ -209,7 +209,10 @@ class Horizon {
         (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
         y = yn;
       });
-      if (dy0 <= cscale && dy <= plan_scale && (r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step))) break;
+      // Converged: stage 0 at `tolerance`, the others at plan_tolerance, and a Newton step below
+      // kInnerStep (or, with a looser plan_tolerance, below it: the next step re-solves the plan).
+      const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step);
+      if (dy0 <= cscale && dy <= plan_scale && small) break;
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {

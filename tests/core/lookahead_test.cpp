@@ -1,8 +1,8 @@
 // Lookahead (receding horizon, PlannerOptions::lookahead; issue 13 section 2): the horizon solver
 // against a dense NLopt formulation of the same problem on small horizons, lookahead 1 and a
-// horizon of one goal against the greedy plan, and a jump path on which lookahead must beat
-// greedy (RMSE and largest error <= 0.6x, no bound violations). Behaviour only; speed is
-// measured in tests/bench/core (core_bench BM_Lookahead).
+// horizon of one goal against the greedy plan, and a jump path and a goal faster than the base
+// on which lookahead must beat greedy (RMSE and largest error <= 0.6x, no bound violations).
+// Behaviour only; speed is measured in tests/bench/core (step_stats lookahead).
 
 #include <gtest/gtest.h>
 
@@ -14,6 +14,7 @@
 
 #include "horizon_solver.hpp"  // private (core/src): the horizon problem and its solver
 #include "jump_path.hpp"
+#include "sprint_path.hpp"
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
@@ -453,6 +454,30 @@ TEST(Lookahead, TenStepsCutTheErrorAtJumps) {
               ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
               greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
               ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+}
+
+TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
+  // The goal runs at 1.5x the base's top speed for 1 s (0.5 m more than the base can drive), on
+  // both robots with their real limits: greedy drives the base flat out only once the goal has
+  // left and then runs out of arm; lookahead sees the run coming and gets the base ahead first.
+  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
+    const auto m = builtin(robot);
+    const optim::State start = bent_start(*m);
+    const auto path = testing::sprint_path(*m, start, 1.5, 1.0, 0.1);
+    const Planned greedy = plan(m, path, 0.1, 1, start);
+    const Planned ahead = plan(m, path, 0.1, 10, start);
+    EXPECT_GE(greedy.metrics.whole.max_position_error, 0.1) << robot;  // the path is a test
+    EXPECT_EQ(greedy.metrics.bound_violations, 0u) << robot;
+    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot;
+    EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse) << robot;
+    EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error) << robot;
+    for (const auto& s : ahead.steps) EXPECT_NE(s.status, optim::StepStatus::kFailed) << robot << " step " << s.step;
+    std::printf("sprint path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", robot,
+                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
+                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
+                greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
+                ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+  }
 }
 
 TEST(Lookahead, DeterministicBitForBit) {

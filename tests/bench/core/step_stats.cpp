@@ -11,10 +11,12 @@
 //
 //   step_stats lookahead [--lookahead N]     greedy against lookahead N (default 10), in the same
 //                                            run: the twelve paper runs and the jump path
-//                                            (tests/support/jump_path.hpp) on both "_limits"
-//                                            robots: median / p99 step time of each and their
-//                                            ratio, whole-path position RMSE and largest error
-//                                            of each, bound violations, steady largest error
+//                                            (tests/support/jump_path.hpp) and the sprint
+//                                            path (sprint_path.hpp: 1.5x the base's top speed
+//                                            for 1 s) on both "_limits" robots:
+//                                            median / p99 step time of each and their ratio,
+//                                            whole-path position RMSE and largest error of
+//                                            each, bound violations, steady largest error
 //
 // --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
 // With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
@@ -33,6 +35,7 @@
 
 #include "jump_path.hpp"
 #include "random_robot.hpp"
+#include "sprint_path.hpp"
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
@@ -265,6 +268,18 @@ int run_lookahead(int lookahead, int repeat) {
     const RunStats l = run_stats(m, path, opt, start, repeat);
     ratios.push_back(l.median_us / g.median_us);
     row(robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim", "jump 1 m", 0.1, g, l);
+  }
+  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    const optim::State start = testing::bent_start(*m);
+    const path::Path path = testing::sprint_path(*m, start, 1.5, 1.0, 0.1);
+    optim::PlannerOptions opt;
+    opt.dt = 0.1;
+    const RunStats g = run_stats(m, path, opt, start, repeat);
+    opt.lookahead = lookahead;
+    const RunStats l = run_stats(m, path, opt, start, repeat);
+    ratios.push_back(l.median_us / g.median_us);
+    row(robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim", "sprint", 0.1, g, l);
   }
   fmt::print("median step time ratio lookahead {} / greedy over the runs: median {:.1f}, largest {:.1f}\n",
              lookahead, quantile(ratios, 0.5), quantile(ratios, 1.0));
