@@ -589,7 +589,8 @@ class Horizon {
         if (llt_.info() != Eigen::Success) return false;
         llt_.matrixL().solveInPlace(V);
         llt_.matrixL().solveInPlace(v);
-        Qxx.noalias() -= V.transpose().lazyProduct(V);
+        // Lower triangle only (P below is taken from it): half the products, and by blocks.
+        Qxx.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose(), -1.0);
         qx.noalias() -= V.transpose() * v;
         llt_.matrixU().solveInPlace(V);
         llt_.matrixU().solveInPlace(v);
@@ -598,7 +599,7 @@ class Horizon {
           st.k(free_idx[a]) = -v(a);
         }
       }
-      P = 0.5 * (Qxx + Qxx.transpose());
+      P = Qxx.selfadjointView<Eigen::Lower>();
       pv = qx;
     }
     return true;
