@@ -177,7 +177,8 @@ class Horizon {
         nh_(p.lambda_j > 0.0 ? 3 : 2),
         nx_(6 + nh_ * n_),
         nz_(nx_ + n_),
-        st_(static_cast<std::size_t>(M_)) {}
+        st_(static_cast<std::size_t>(M_)),
+        c_at_u_(static_cast<std::size_t>(M_)) {}
 
   HorizonSolution run(const HorizonSolution& warm) {
     HorizonSolution out;
@@ -201,14 +202,19 @@ class Horizon {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
       // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
+      // c at U: the accepted line-search trial's, else a rollout.
       double dy0 = 0.0, dy = 0.0;
-      rollout(U, [&](int i, const lie::Vec6& c) {
+      const auto update = [&](int i, const lie::Vec6& c) {
         auto& y = Y[static_cast<std::size_t>(i)];
         lie::Vec6 yn = y + kRho * c;
         if (yn.norm() > 1.0) yn.normalize();
         (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
         y = yn;
-      });
+      };
+      if (c_valid_)
+        for (int i = 0; i < M_; ++i) update(i, c_at_u_[static_cast<std::size_t>(i)]);
+      else
+        rollout(U, update);
       // Converged: stage 0 at `tolerance`, the others at plan_tolerance, and a Newton step below
       // kInnerStep (or, with a looser plan_tolerance, below it: the next step re-solves the plan).
       const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step);
@@ -232,17 +238,23 @@ class Horizon {
     return out;
   }
 
-  /// Phi(U) (exact) or its augmented form with multipliers Y.
-  double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y) const {
+  /// Phi(U) (exact) or its augmented form with multipliers Y; `cs`, if given, receives each c_i.
+  double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y,
+               std::vector<lie::Vec6>* cs = nullptr) const {
     double v = 0.0;
     rollout(U, [&](int i, const lie::Vec6& c) {
-      v += (Y != nullptr ? huber(c, (*Y)[static_cast<std::size_t>(i)]) : c.norm()) + 0.5 * p_.error_weight * c.squaredNorm();
-      v += smooth_value(U, i);
+      v += stage_merit(c, Y, i) + smooth_value(U, i);
+      if (cs != nullptr) (*cs)[static_cast<std::size_t>(i)] = c;
     });
     return v;
   }
 
  private:
+  double stage_merit(const lie::Vec6& c, const std::vector<lie::Vec6>* Y, int i) const {
+    return (Y != nullptr ? huber(c, (*Y)[static_cast<std::size_t>(i)]) : c.norm()) +
+           0.5 * p_.error_weight * c.squaredNorm();
+  }
+
   struct Stage {
     StepBox box;
     kinematics::StepKinematics kin;
@@ -378,6 +390,7 @@ class Horizon {
   /// Stage models (gradient l, Gauss-Newton Hessian L in z = [x; u]) and dynamics at U.
   void linearize(const std::vector<VecN>& U, const std::vector<lie::Vec6>& Y) {
     lie::SE3 base = p_.world_T_base;
+    phi_at_u_ = 0.0;
     Mat6N Cu(6, n_);
     for (int i = 0; i < M_; ++i) {
       Stage& st = st_[static_cast<std::size_t>(i)];
@@ -387,6 +400,7 @@ class Horizon {
       lie::Vec6 log_arg;
       const lie::Vec6 e = error_of(i, st.kin.world_T_ee, &log_arg);
       const lie::Vec6 c = p_.weights.cwiseProduct(e);
+      phi_at_u_ += stage_merit(c, &Y, i) + smooth_value(U, i);
       const lie::Mat6 E = p_.weights.asDiagonal() * lie::se3_right_jacobian_inv(log_arg);
       // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
       // = T Exp(Ad(T^-1 base) xi).
@@ -628,6 +642,7 @@ class Horizon {
     bool gauss_newton_next = false;
     while (iterations_ < p_.max_iterations) {
       ++iterations_;
+      c_valid_ = false;
       linearize(U, Y);
       gradient(G);
       double unorm = 0.0;
@@ -710,14 +725,15 @@ class Horizon {
         for (auto& d : D) d *= s;
         slope *= s;
       }
-      const double phi0 = merit(U, &Y);
+      // The merit at U from linearize's kinematics (the same c_i as a rollout's, up to rounding).
+      const double phi0 = phi_at_u_;
       bool accepted = false;
       double alpha = 1.0;
       for (int k = 0; k < kMaxBacktracks && !accepted; ++k, alpha *= 0.5) {
         trial = U;
         for (int i = 0; i < M_; ++i) trial[static_cast<std::size_t>(i)] += alpha * D[static_cast<std::size_t>(i)];
         project(trial);
-        const double phi = merit(trial, &Y);
+        const double phi = merit(trial, &Y, &c_at_u_);
         if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) accepted = true;
       }
       if (!accepted) {
@@ -727,6 +743,7 @@ class Horizon {
         continue;
       }
       U.swap(trial);
+      c_valid_ = true;  // c_at_u_ holds the accepted trial's c_i
       return Inner::kStepped;
     }
     return Inner::kStalled;
@@ -741,6 +758,9 @@ class Horizon {
   Eigen::LLT<MatX> llt_;
   int iterations_ = 0;
   double last_len_ = 0.0;
+  double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
+  std::vector<lie::Vec6> c_at_u_;        // c_i at U when c_valid_
+  bool c_valid_ = false;
   bool failed_ = false;
 };
 
