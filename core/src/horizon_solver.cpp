@@ -177,8 +177,7 @@ class Horizon {
         nh_(p.lambda_j > 0.0 ? 3 : 2),
         nx_(6 + nh_ * n_),
         nz_(nx_ + n_),
-        st_(static_cast<std::size_t>(M_)),
-        c_at_u_(static_cast<std::size_t>(M_)) {}
+        st_(static_cast<std::size_t>(M_)) {}
 
   HorizonSolution run(const HorizonSolution& warm) {
     HorizonSolution out;
@@ -202,7 +201,11 @@ class Horizon {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
       // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
-      // c at U: the accepted line-search trial's, else a rollout.
+      // With c linearised along the step taken, c_i + t dc_i (the QP's multiplier, as in SQP),
+      // not c at the new U: with rho W = 2.5e4, the O(|step|^2) part of c that the Gauss-Newton
+      // model leaves out (1e-5 after a 0.03 rad step) would move y by ~0.5, and every such swing
+      // costs the next steps (measured: median iterations 25 -> 21 on the differential-drive
+      // helix, 17 -> 11 on the holonomic sine; the same fixed points, as dc -> 0 with the step).
       double dy0 = 0.0, dy = 0.0;
       const auto update = [&](int i, const lie::Vec6& c) {
         auto& y = Y[static_cast<std::size_t>(i)];
@@ -211,10 +214,10 @@ class Horizon {
         (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
         y = yn;
       };
-      if (c_valid_)
-        for (int i = 0; i < M_; ++i) update(i, c_at_u_[static_cast<std::size_t>(i)]);
-      else
-        rollout(U, update);
+      for (int i = 0; i < M_; ++i) {
+        const Stage& st = st_[static_cast<std::size_t>(i)];
+        update(i, st.c + step_taken_ * st.dc);
+      }
       // Converged: stage 0 at `tolerance`, the others at plan_tolerance, and a Newton step below
       // kInnerStep (or, with a looser plan_tolerance, below it: the next step re-solves the plan).
       const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step);
@@ -238,14 +241,10 @@ class Horizon {
     return out;
   }
 
-  /// Phi(U) (exact) or its augmented form with multipliers Y; `cs`, if given, receives each c_i.
-  double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y,
-               std::vector<lie::Vec6>* cs = nullptr) const {
+  /// Phi(U) (exact) or its augmented form with multipliers Y.
+  double merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>* Y) const {
     double v = 0.0;
-    rollout(U, [&](int i, const lie::Vec6& c) {
-      v += stage_merit(c, Y, i) + smooth_value(U, i);
-      if (cs != nullptr) (*cs)[static_cast<std::size_t>(i)] = c;
-    });
+    rollout(U, [&](int i, const lie::Vec6& c) { v += stage_merit(c, Y, i) + smooth_value(U, i); });
     return v;
   }
 
@@ -268,6 +267,10 @@ class Horizon {
     Mat6N cols;       // body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n)
     bool quadratic = false;  // the pose term is in its quadratic (Huber) region
     lie::Vec6 gc;            // its gradient in c: the multiplier estimate
+    lie::Vec6 c;             // c_i at the linearisation point
+    Mat6N Cu;                // dc / du_i
+    lie::Mat6 Cx;            // dc / dxi_{i-1}
+    lie::Vec6 dc;            // the step's linear change of c_i (forward), scaled to the step taken
     int held[model::kMaxVariables] = {};  // 0 free, 1 at its lower side, 2 at its upper side
   };
 
@@ -406,6 +409,9 @@ class Horizon {
       // = T Exp(Ad(T^-1 base) xi).
       const lie::Mat6 Cx = E * (st.kin.world_T_ee.inverse() * base).adjoint();
       Cu.noalias() = E * st.kin.J_body;
+      st.c = c;
+      st.Cx = Cx;
+      st.Cu = Cu;
       // Huber: gradient gc = proj_ball(y + rho c) in c, Hessian Hc.
       const lie::Vec6 z = c + Y[static_cast<std::size_t>(i)] / kRho;
       const double nzn = z.norm();
@@ -619,12 +625,15 @@ class Horizon {
     return true;
   }
 
-  void forward(std::vector<VecN>& D) const {
+  /// The step D of the recursion's control laws, and each stage's linearised dc = Cx dxi + Cu du.
+  void forward(std::vector<VecN>& D) {
     VecX x = VecX::Zero(nx_);
     for (int i = 0; i < M_; ++i) {
-      const Stage& st = st_[static_cast<std::size_t>(i)];
+      Stage& st = st_[static_cast<std::size_t>(i)];
       const VecX du = st.k + st.K * x;
       D[static_cast<std::size_t>(i)] = du;
+      st.dc.noalias() = st.Cx * x.head<6>();
+      st.dc.noalias() += st.Cu * du;
       VecX xn(nx_);
       xn.head<6>() = st.Axi * x.head<6>() + st.Bxi * du;
       xn.segment(6, n_) = du;
@@ -642,7 +651,7 @@ class Horizon {
     bool gauss_newton_next = false;
     while (iterations_ < p_.max_iterations) {
       ++iterations_;
-      c_valid_ = false;
+      step_taken_ = 0.0;
       linearize(U, Y);
       gradient(G);
       double unorm = 0.0;
@@ -717,11 +726,14 @@ class Horizon {
       if (len < kNewtonRegion) {
         for (int i = 0; i < M_; ++i) U[static_cast<std::size_t>(i)] += D[static_cast<std::size_t>(i)];
         project(U);
+        step_taken_ = 1.0;
         // Below kNewtonRegion the next step would be below kInnerStep: converged for these Y.
         return Inner::kSmall;
       }
+      double scale = 1.0;
       if (len > kTrustRadius) {
         const double s = kTrustRadius / len;
+        scale = s;
         for (auto& d : D) d *= s;
         slope *= s;
       }
@@ -733,7 +745,7 @@ class Horizon {
         trial = U;
         for (int i = 0; i < M_; ++i) trial[static_cast<std::size_t>(i)] += alpha * D[static_cast<std::size_t>(i)];
         project(trial);
-        const double phi = merit(trial, &Y, &c_at_u_);
+        const double phi = merit(trial, &Y);
         if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) accepted = true;
       }
       if (!accepted) {
@@ -743,7 +755,7 @@ class Horizon {
         continue;
       }
       U.swap(trial);
-      c_valid_ = true;  // c_at_u_ holds the accepted trial's c_i
+      step_taken_ = scale * 2.0 * alpha;  // (alpha was halved once more after acceptance)
       return Inner::kStepped;
     }
     return Inner::kStalled;
@@ -759,8 +771,7 @@ class Horizon {
   int iterations_ = 0;
   double last_len_ = 0.0;
   double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
-  std::vector<lie::Vec6> c_at_u_;        // c_i at U when c_valid_
-  bool c_valid_ = false;
+  double step_taken_ = 0.0;              // fraction of the last forward()'s step taken
   bool failed_ = false;
 };
 
