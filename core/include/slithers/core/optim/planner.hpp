@@ -54,12 +54,13 @@
 /// bounds are relative to stages i-1 and i-2. It applies u_0 and keeps the rest, shifted by one,
 /// as the next step's warm start. M = 1 is the greedy step itself (same solver, same result).
 /// Solver (horizon_solver.cpp): an augmented Lagrangian of each stage's exact penalty (so a stage
-/// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off), a
-/// projected Gauss-Newton iteration whose iterates satisfy every stage's chained box exactly (a
-/// sequential projection, stage by stage), and Newton steps by a Riccati recursion over the
-/// stages: linear in M, not a dense solve over M n variables. Cost (step_stats lookahead): at
-/// N = 10 the median step takes 1-5 ms, 110-640x the greedy step's in the same run (issue 13's
-/// target is <= 15x: not met yet).
+/// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off) with
+/// one projected Gauss-Newton step per multiplier update, whose iterates satisfy every stage's
+/// chained box exactly (a sequential projection, stage by stage), and Newton steps by a Riccati
+/// recursion over the stages: linear in M, not a dense solve over M n variables. Cost
+/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.65-1.5 ms on the paper
+/// paths, 60-300x the greedy step's in the same run, p99 1-20 ms (issue 13's targets, <= 15x and
+/// p99 <= 1 ms, are not met yet).
 
 #include <functional>
 #include <memory>
