@@ -219,8 +219,12 @@ class Horizon {
         update(i, st.c + step_taken_ * st.dc);
       }
       // Converged: stage 0 at `tolerance`, the others at plan_tolerance, and a Newton step below
-      // kInnerStep (or, with a looser plan_tolerance, below it: the next step re-solves the plan).
-      const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len_ <= plan_step);
+      // kInnerStep; or, with a looser plan_tolerance, a step whose stage-0 part (the step that is
+      // applied) is below it: the later stages' remaining steps are the next step's to take, as it
+      // re-solves them from this plan anyway (measured, step_stats lookahead --repeat 3, N = 10:
+      // median iterations on the sines 12 -> 7, 10 -> 5 (differential drive, dt 0.1, 0.2), 11 -> 8,
+      // 11 -> 6 (holonomic), elsewhere -1 to -3; steady error <= 2.1e-10, RMSE to 4 digits the same).
+      const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len0_ <= plan_step);
       if (dy0 <= cscale && dy <= plan_scale && small) break;
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
@@ -716,6 +720,7 @@ class Horizon {
         slope += G[static_cast<std::size_t>(i)].dot(D[static_cast<std::size_t>(i)]);
       }
       last_len_ = len;
+      last_len0_ = D[0].lpNorm<Eigen::Infinity>();
       if (!std::isfinite(len)) {
         failed_ = true;
         return Inner::kFailed;
@@ -770,6 +775,7 @@ class Horizon {
   Eigen::LLT<MatX> llt_;
   int iterations_ = 0;
   double last_len_ = 0.0;
+  double last_len0_ = 0.0;               // stage 0's part of it
   double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
   double step_taken_ = 0.0;              // fraction of the last forward()'s step taken
   bool failed_ = false;
