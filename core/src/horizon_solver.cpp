@@ -51,14 +51,20 @@
 //    multipliers that no longer move), and no Newton step is spent polishing a primal point for
 //    multipliers that are about to change. The stages after the first stop at
 //    HorizonProblem::plan_tolerance (they are the next step's warm start), stage 0 at `tolerance`.
-//    Measured (step_stats lookahead --repeat 3, N = 10, median Newton iterations per step): 10-25
-//    on the paper paths and 8 on the jump path (the nested scheme: 10-24, and 70 on the
-//    differential-drive sine at the UR5e's wrist singularity, now 14), against 2-4 for the greedy
-//    step. Tried and left: rho = 1e4 (more iterations on every path), rho = 3e2 (-10 % on most
-//    paths, worse on the wrist-singular sine and the jump path), a per-stage fallback to
-//    Gauss-Newton where the second-order terms make one stage indefinite (no fewer iterations).
-//    The remaining cost is the Riccati recursion's state (6 + 3 n = 33 for the holonomic robot
-//    with jerk): ~100 us per Newton step at N = 10, ten times a whole greedy step.
+//    The multipliers are updated with c linearised along the step (run()), and a step whose
+//    stage-0 part is below plan_tolerance ends the iteration once the multipliers have settled.
+//    Measured (step_stats lookahead --repeat 3, N = 10, median Newton iterations per step): 5-18
+//    on the paper paths, 7-9 on the jump path, against 2-4 for the greedy step (the nested
+//    scheme, one inner solve per update: 14-24, and 70 on the differential-drive sine at the
+//    UR5e's wrist singularity, now 7). Tried and left: rho = 1e4 (more iterations on every
+//    path), rho = 3e2 (-10 % on most paths, worse on the wrist-singular sine and the jump path),
+//    a per-stage fallback to Gauss-Newton where the second-order terms make one stage
+//    indefinite (no fewer iterations; in a steady step the first ~7 iterations are Gauss-Newton
+//    for that reason, and converge linearly, the rest with the second-order terms quadratically),
+//    a cap of 30 or 60 iterations (p99 down to 2-3 ms, but the start transients' RMSE up to
+//    1.2x). The remaining cost is also the Riccati recursion's state (6 + 3 n = 33 for the
+//    holonomic robot with jerk): ~70-80 us per Newton step at N = 10, seven times a whole greedy
+//    step.
 
 #include "horizon_solver.hpp"
 

@@ -26,7 +26,9 @@ constexpr double kLookaheadErrorWeight = 1.0;
 /// stages are only the warm start of the next step, which re-solves them, so converging their
 /// multipliers to 1e-9 buys nothing the next step would keep. 1e-6 is the steady-state
 /// accuracy. Measured (step_stats lookahead, N = 10): median iterations on the differential-drive
-/// sine 59 -> 14, elsewhere -1 to -2; stage 0's steady error unchanged (<= 1e-10).
+/// sine 59 -> 14, elsewhere -1 to -2; stage 0's steady error unchanged (<= 1e-10). (1e-5 would
+/// save another ~15 % of the step time, steady error <= 9e-10: not taken, as nothing but the
+/// measurement would justify it.)
 constexpr double kLookaheadPlanTolerance = 1e-6;
 
 }  // namespace

@@ -58,9 +58,9 @@
 /// one projected Gauss-Newton step per multiplier update, whose iterates satisfy every stage's
 /// chained box exactly (a sequential projection, stage by stage), and Newton steps by a Riccati
 /// recursion over the stages: linear in M, not a dense solve over M n variables. Cost
-/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.65-1.5 ms on the paper
-/// paths, 60-300x the greedy step's in the same run, p99 1-20 ms (issue 13's targets, <= 15x and
-/// p99 <= 1 ms, are not met yet).
+/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.33-1.4 ms on the paper
+/// paths, 30-275x the greedy step's in the same run (median over the runs 72x), p99 0.65-20 ms
+/// (issue 13's targets, <= 15x and p99 <= 1 ms, are not met yet).
 
 #include <functional>
 #include <memory>
