@@ -9,7 +9,8 @@
 //     6x6 system (Jc H_f^-1 Jc^T) y = c - Jc H_f^-1 g_f (H_f is diagonal), with a small primal
 //     active-set loop for the box. Its multiplier y is exactly the subgradient of ||c|| at the
 //     solution: if ||y|| <= 1 the step is a descent direction of phi and the iteration converges
-//     (locally quadratically up to the ignored y^T d2c term) to an exact solution, e(u) = 0.
+//     (locally quadratically) to an exact solution, e(u) = 0. H is made positive definite on the
+//     null space of Jc by the augmentation gamma Jc^T Jc (augment()), not by a shift.
 //  2. Penalty Newton, when the linearised constraint cannot be met within the box or ||y|| > 1
 //     (the exact penalty prefers a residual, e.g. the start transient): Newton on f + ||c|| with
 //     c != 0 and the Gauss-Newton Hessian H_f + Jc^T (I - c^ c^T) Jc / ||c||.
@@ -50,13 +51,15 @@ class Solver : SqpSolverBase {
       MatN H = MatN::Zero(n_, n_);
       H.diagonal() = hf;
       add_constraint_curvature(y, H);
-      // Adding gamma Jc^T Jc leaves the equality-constrained QP's solution unchanged (Jc d = -c
-      // fixes that term) and makes H positive definite whenever the reduced Hessian is.
-      const double wmin = p_.weights.minCoeff();
-      H.noalias() += (10.0 * H.cwiseAbs().maxCoeff() / (wmin * wmin)) * (Jc_.transpose() * Jc_);
-      make_positive_definite(H, p_.hdiag);
+      const double gamma = augment(H);
       lie::Vec6 y_qp;
-      bool sqp = sqp_direction(u, g, H, d, y_qp) && y_qp.norm() <= kMaxMultiplier;
+      bool sqp = sqp_direction(u, g, H, d, y_qp);
+      // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
+      if (sqp) y_qp -= gamma * c_;
+      // With ||y|| > 1 the SQP step is still taken where it descends phi (slope g^T d - ||c||
+      // < 0, as the constraint's linearisation is met): far from the solution, the linearised
+      // QP's multiplier exceeds 1 transiently while the step itself is good.
+      sqp = sqp && (y_qp.norm() <= kMaxMultiplier || g.dot(d) - cn < 0.0);
       if (sqp) {
         y = y_qp;
         slope = g.dot(d) - cn;
@@ -90,6 +93,32 @@ class Solver : SqpSolverBase {
   }
 
  private:
+  /// Adds gamma Jc^T Jc to H and returns gamma. On Jc d = -c that term is constant, so it leaves
+  /// the equality-constrained QP's solution unchanged, and for gamma large enough H becomes
+  /// positive definite whenever the reduced Hessian Z^T H Z (Z: a null-space basis of Jc) is.
+  /// gamma grows by 10x from 10 max|H| / min(w)^2 until H is; only if the reduced Hessian
+  /// itself is not (gamma capped), H is shifted by tau I (make_positive_definite). A shift alone
+  /// would add tau to every null-space direction: measured on the paper runs, H's smallest
+  /// eigenvalue was -10 where the reduced Hessian's was +0.096, the shift was 58x the
+  /// regularisers' curvature and the SQP iteration converged linearly (134 iterations).
+  double augment(MatN& H) const {
+    const double wmin = p_.weights.minCoeff();
+    const MatN JtJ = Jc_.transpose() * Jc_;
+    double gamma = 10.0 * H.cwiseAbs().maxCoeff() / (wmin * wmin);
+    MatN A = H + gamma * JtJ;
+    for (int k = 0; k < 8; ++k) {
+      if (Eigen::LLT<MatN>(A).info() == Eigen::Success) {
+        H = A;
+        return gamma;
+      }
+      gamma *= 10.0;
+      A = H + gamma * JtJ;
+    }
+    H = A;
+    make_positive_definite(H, p_.hdiag);
+    return gamma;
+  }
+
   /// Equality-constrained QP step  min 1/2 d^T H d + g^T d  s.t.  c + Jc d = 0  with a primal
   /// active set on the box. Returns false when the linearised constraint cannot be met with the
   /// free variables (rank-deficient system).
