@@ -30,6 +30,8 @@ namespace {
 
 /// Multiplier norm above which an SQP step is not a descent direction of phi.
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
+/// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
+constexpr int kAnalyticPenaltyIterations = 16;
 
 class Solver : SqpSolverBase {
  public:
@@ -61,11 +63,12 @@ class Solver : SqpSolverBase {
       // QP's multiplier exceeds 1 transiently while the step itself is good.
       sqp = sqp && (y_qp.norm() <= kMaxMultiplier || g.dot(d) - cn < 0.0);
       if (sqp) {
+        penalty_run_ = 0;
         y = y_qp;
         slope = g.dot(d) - cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
-        penalty_direction(u, g, hf, cn, d);
+        penalty_direction(u, g, hf, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations);
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
@@ -119,6 +122,8 @@ class Solver : SqpSolverBase {
     return gamma;
   }
 
+  int penalty_run_ = 0;  // consecutive penalty iterations
+
   /// Equality-constrained QP step  min 1/2 d^T H d + g^T d  s.t.  c + Jc d = 0  with a primal
   /// active set on the box. Returns false when the linearised constraint cannot be met with the
   /// free variables (rank-deficient system).
@@ -134,16 +139,43 @@ class Solver : SqpSolverBase {
     return active_set_direction(u, g, H, d, y, solve, [](const lie::Vec6&) { return false; });
   }
 
-  /// Projected Newton step on f + ||c|| (c != 0).
-  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d) {
+  /// Projected Newton step on f + ||c|| (c != 0). Its Hessian is H_f + Jc^T (I - c^ c^T) Jc /
+  /// ||c|| + sum_i c^_i d2c_i; the last term is add_constraint_curvature()'s, which is exact only
+  /// near e = 0 (it leaves out the derivative of Jr^-1(e) and the base's own second-order term).
+  /// Far from it, in a start transient with a pose error of 0.2-1 m, that model made the
+  /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
+  /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
+  /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
+  /// Wright §8.1). It is used only after kAnalyticPenaltyIterations consecutive penalty
+  /// iterations: switched on from the first, it lands the holonomic vertical helix at dt 0.2 on
+  /// a different arm configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5).
+  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d, bool exact) {
     const lie::Vec6 chat = c_ / cn;
     VecN g = g0;
     g.noalias() += Jc_.transpose() * chat;
-    const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
     MatN H(n_, n_);
-    H.noalias() = (Jc_.transpose() * P) / cn;
-    H.diagonal() += hf;
-    add_constraint_curvature(chat, H);
+    if (exact) {
+      kinematics::StepKinematics kin;
+      lie::Vec6 e;
+      Mat6N J;
+      for (int i = 0; i < n_; ++i) {
+        VecN x = u;
+        const double h = 1e-6 * (1.0 + std::abs(u(i)));
+        x(i) += h;
+        p_.error_and_jacobian(x, kin, e, J);
+        const lie::Vec6 c = p_.weights.asDiagonal() * e;
+        VecN gx = p_.grad_f(x);
+        gx.noalias() += (p_.weights.asDiagonal() * J).transpose() * (c / c.norm());
+        H.col(i) = (gx - g) / h;
+      }
+      const MatN Hs = 0.5 * (H + H.transpose());
+      H = Hs;
+    } else {
+      const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
+      H.noalias() = (Jc_.transpose() * P) / cn;
+      H.diagonal() += hf;
+      add_constraint_curvature(chat, H);
+    }
     make_positive_definite(H, p_.hdiag);
     projected_newton_direction(u, g, H, d);
   }
