@@ -129,7 +129,8 @@ int run_paper(int repeat, bool dump) {
 int run_random(int cases, int repeat, bool verbose) {
   Histogram hist_all, hist_late;
   std::vector<double> times;
-  std::size_t late = 0, late_converged = 0, maxit = 0;
+  std::size_t late = 0, late_converged = 0, maxit = 0, late_unexplained = 0;
+  std::map<std::string, std::size_t> late_reasons;  // non-converged steps after 1 s, by status and bound kinds
   double worst_late = 0.0;
   std::string worst_case;
   const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
@@ -165,7 +166,23 @@ int run_random(int cases, int repeat, bool verbose) {
       ++late;
       hist_late.add(s.iterations);
       const double err = std::max(s.position_error, s.rotation_error);
-      if (s.status == optim::StepStatus::kConverged) ++late_converged;
+      if (s.status == optim::StepStatus::kConverged) {
+        ++late_converged;
+      } else {
+        std::string why(optim::to_string(s.status));
+        bool active[3] = {false, false, false};
+        for (const auto& b : s.active_bounds) active[static_cast<int>(b.kind)] = true;
+        for (const auto k : {optim::LimitKind::kPosition, optim::LimitKind::kVelocity, optim::LimitKind::kAcceleration})
+          if (active[static_cast<int>(k)]) {
+            why += ' ';
+            why += optim::to_string(k);
+          }
+        if (s.active_bounds.empty() && s.start_outside.empty()) {
+          why += " (no bound)";
+          ++late_unexplained;
+        }
+        ++late_reasons[why];
+      }
       if (err > worst_late) {
         worst_late = err;
         worst_case = fmt::format("{} step {} ({})", c.description, s.step, optim::to_string(s.status));
@@ -179,6 +196,8 @@ int run_random(int cases, int repeat, bool verbose) {
   fmt::print("iterations, all steps:{}\n", hist_all.str());
   fmt::print("iterations, t >= 1 s:{}\n", hist_late.str());
   fmt::print("max_iterations steps: {}\n", maxit);
+  for (const auto& [why, count] : late_reasons) fmt::print("t >= 1 s, not converged: {:5} {}\n", count, why);
+  fmt::print("t >= 1 s, not converged with no active bound: {}\n", late_unexplained);
   fmt::print("t >= 1 s: {} of {} converged ({:.3f} %); largest error {:.3e} at {}\n", late_converged, late,
              100.0 * static_cast<double>(late_converged) / static_cast<double>(std::max<std::size_t>(late, 1)),
              worst_late, worst_case);
