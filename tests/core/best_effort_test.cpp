@@ -22,6 +22,7 @@
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
+#include "slithers/core/path/path.hpp"
 #include "slithers_test.hpp"
 
 namespace slithers {
@@ -139,6 +140,36 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
     for (std::size_t k = 0; k < a.size(); ++k) {
       ASSERT_EQ(a[k].u, b[k].u) << c.description << " step " << k;
       ASSERT_EQ(a[k].iterations, b[k].iterations) << c.description << " step " << k;
+    }
+  }
+}
+
+// The twelve paper runs (PAPER.md: both robots, three paths, dt 0.1 and 0.2) with the default
+// solver: no step stops at the iteration cap (before issue 13's solver changes two did, and the
+// start transient took up to 200 iterations; today at most 72), and every step that does not
+// converge (the start transient) ends with a bound of its box active, which says why.
+TEST(PaperRuns, BestEffortStepsStayBelowTheCapAndCarryTheirBounds) {
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    for (double dt : {0.1, 0.2}) {
+      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 20.0;
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        const auto steps = optim::plan_all(m, *path::generate(name, gp), opt, optim::zero_state(*m));
+        ASSERT_TRUE(steps.ok()) << robot << " " << name;
+        for (const auto& s : *steps) {
+          const std::string where = std::string(robot) + " " + name + " dt " + std::to_string(dt) + " step " +
+                                    std::to_string(s.step);
+          EXPECT_NE(s.status, optim::StepStatus::kMaxIterations) << where;
+          EXPECT_LE(s.iterations, 100) << where;
+          if (s.status != optim::StepStatus::kConverged) {
+            EXPECT_FALSE(s.active_bounds.empty()) << where;
+          }
+        }
+      }
     }
   }
 }
