@@ -30,6 +30,8 @@ namespace {
 
 /// Multiplier norm above which an SQP step is not a descent direction of phi.
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
+/// Relative decrease of phi below which a penalty (best-effort) iteration stops.
+constexpr double kStationarySlope = 1e-12;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
 
@@ -72,7 +74,10 @@ class Solver : SqpSolverBase {
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
-      if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0)) {
+      // Penalty regime: stationary once the Newton decrease (-slope = g^T H^-1 g on the free
+      // variables, twice the model's predicted decrease) is at phi's rounding level.
+      const bool stationary = !sqp && -slope <= kStationarySlope * (1.0 + p_.f(u) + cn);
+      if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0) || stationary) {
         out.status = StepStatus::kBestEffort;  // stationary for phi with c != 0
         break;
       }
