@@ -12,8 +12,11 @@
 //     (locally quadratically) to an exact solution, e(u) = 0. H is made positive definite on the
 //     null space of Jc by the augmentation gamma Jc^T Jc (augment()), not by a shift.
 //  2. Penalty Newton, when the linearised constraint cannot be met within the box or ||y|| > 1
-//     (the exact penalty prefers a residual, e.g. the start transient): Newton on f + ||c|| with
-//     c != 0 and the Gauss-Newton Hessian H_f + Jc^T (I - c^ c^T) Jc / ||c||.
+//     and the SQP step does not descend phi (the exact penalty prefers a residual, e.g. the start
+//     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
+//     c^T) Jc / ||c|| + the constraint curvature, which after 16 consecutive penalty iterations
+//     is replaced by the finite-difference Hessian of phi (penalty_direction()); it stops once
+//     the Newton decrease is at phi's rounding level (kStationarySlope).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
 // branch of the inverse kinematics that the robot is on.
