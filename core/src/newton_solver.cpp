@@ -156,7 +156,11 @@ class Solver : SqpSolverBase {
   /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
   /// Wright §8.1). It is used only after kAnalyticPenaltyIterations consecutive penalty
   /// iterations: switched on from the first, it lands the holonomic vertical helix at dt 0.2 on
-  /// a different arm configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5).
+  /// a different arm configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5). That
+  /// Hessian is made positive definite on the free variables only, by the least shift
+  /// (projected_newton_direction): a shift of the whole H by the 4x-growing tau of
+  /// make_positive_definite left it converging linearly (65 steps at the cap on the random
+  /// robots).
   void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d, bool exact) {
     const lie::Vec6 chat = c_ / cn;
     VecN g = g0;
@@ -184,8 +188,8 @@ class Solver : SqpSolverBase {
       H.diagonal() += hf;
       add_constraint_curvature(chat, H);
     }
-    make_positive_definite(H, p_.hdiag);
-    projected_newton_direction(u, g, H, d);
+    if (!exact) make_positive_definite(H, p_.hdiag);
+    projected_newton_direction(u, g, H, d, /*shift_free=*/exact);
   }
 };
 

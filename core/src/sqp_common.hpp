@@ -6,6 +6,7 @@
 // the equality-constrained QP step. Each solver supplies how that step's multiplier is found.
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -131,10 +132,13 @@ class SqpSolverBase {
     }
   }
 
-  /// Projected Newton step on the smooth branch of phi with gradient g and positive definite
-  /// Hessian H: no motion along variables held at a bound by their gradient (Bertsekas'
-  /// projected Newton), a Newton step on the others.
-  void projected_newton_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d) const {
+  /// Projected Newton step on the smooth branch of phi with gradient g and Hessian H: no motion
+  /// along variables held at a bound by their gradient (Bertsekas' projected Newton), a Newton
+  /// step on the others. H must be positive definite, or, with `shift_free`, merely symmetric:
+  /// then the free variables' block alone is shifted by the least multiple of I that makes its
+  /// smallest eigenvalue min(hdiag), so a negative curvature along a held variable costs nothing.
+  void projected_newton_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d,
+                                  bool shift_free = false) const {
     int idx[model::kMaxVariables];
     int nf = 0;
     for (int i = 0; i < n_; ++i) {
@@ -150,6 +154,11 @@ class SqpSolverBase {
     for (int a = 0; a < nf; ++a) {
       gf(a) = g(idx[a]);
       for (int b = 0; b < nf; ++b) Hf(a, b) = H(idx[a], idx[b]);
+    }
+    if (shift_free) {
+      const double floor = std::max(p_.hdiag.minCoeff(), 1e-8);
+      const double lmin = Eigen::SelfAdjointEigenSolver<MatN>(Hf, Eigen::EigenvaluesOnly).eigenvalues()(0);
+      if (lmin < floor) Hf.diagonal().array() += floor - lmin;
     }
     const VecN df = Eigen::LLT<MatN>(Hf).solve(-gf);
     for (int a = 0; a < nf; ++a) d(idx[a]) = df(a);
