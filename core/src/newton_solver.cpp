@@ -16,7 +16,7 @@
 //     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
 //     c^T) Jc / ||c|| + the constraint curvature, which after 16 consecutive penalty iterations
 //     is replaced by the finite-difference Hessian of phi (penalty_direction()); it stops once
-//     the Newton decrease is at phi's rounding level (kStationarySlope).
+//     the Newton decrease is below 1e-8 of phi (kStationarySlope).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
 // branch of the inverse kinematics that the robot is on.
@@ -34,7 +34,7 @@ namespace {
 /// Multiplier norm above which an SQP step is not a descent direction of phi.
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
 /// Relative decrease of phi below which a penalty (best-effort) iteration stops.
-constexpr double kStationarySlope = 1e-12;
+constexpr double kStationarySlope = 1e-8;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
 
@@ -78,7 +78,10 @@ class Solver : SqpSolverBase {
       }
       const double len = d.lpNorm<Eigen::Infinity>();
       // Penalty regime: stationary once the Newton decrease (-slope = g^T H^-1 g on the free
-      // variables, twice the model's predicted decrease) is at phi's rounding level.
+      // variables, twice the model's predicted decrease) is below 1e-8 of phi. The tail of a
+      // best-effort step can still be linear (rate ~0.84 per iteration on the holonomic vertical
+      // helix at dt 0.2) and changes phi by less than that: 77 -> 51 iterations there, with the
+      // RMSE of all twelve paper runs the same to 5 digits.
       const bool stationary = !sqp && -slope <= kStationarySlope * (1.0 + p_.f(u) + cn);
       if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0) || stationary) {
         out.status = StepStatus::kBestEffort;  // stationary for phi with c != 0
