@@ -12,7 +12,7 @@
 // steps carry (step_stats random, 60 cases): of 1719 such steps, 1552 end with a bound of their
 // box active, most often a joint's position bound, and 167 with none: runs of best-effort steps
 // where the exact penalty with lambda_e = 25 prefers a residual of a few cm (with lambda_e = 250
-// those drop to 54 while the converged share stays at 78 %); 7 are isolated misses between two
+// those drop to 54 while the converged share stays at 78 %); 4 are isolated misses between two
 // converged steps. Since the default solver's penalty Newton step uses a finite-difference
 // Hessian, none of the 60 cases stops at max_iterations, but this test's cases still have one.
 
