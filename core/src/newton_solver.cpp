@@ -9,10 +9,14 @@
 //     6x6 system (Jc H_f^-1 Jc^T) y = c - Jc H_f^-1 g_f (H_f is diagonal), with a small primal
 //     active-set loop for the box. Its multiplier y is exactly the subgradient of ||c|| at the
 //     solution: if ||y|| <= 1 the step is a descent direction of phi and the iteration converges
-//     (locally quadratically up to the ignored y^T d2c term) to an exact solution, e(u) = 0.
+//     (locally quadratically) to an exact solution, e(u) = 0. H is made positive definite on the
+//     null space of Jc by the augmentation gamma Jc^T Jc (augment()), not by a shift.
 //  2. Penalty Newton, when the linearised constraint cannot be met within the box or ||y|| > 1
-//     (the exact penalty prefers a residual, e.g. the start transient): Newton on f + ||c|| with
-//     c != 0 and the Gauss-Newton Hessian H_f + Jc^T (I - c^ c^T) Jc / ||c||.
+//     and the SQP step does not descend phi (the exact penalty prefers a residual, e.g. the start
+//     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
+//     c^T) Jc / ||c|| + the constraint curvature, which after 16 consecutive penalty iterations
+//     is replaced by the finite-difference Hessian of phi (penalty_direction()); it stops once
+//     the Newton decrease is below 1e-8 of phi (kStationarySlope).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
 // branch of the inverse kinematics that the robot is on.
@@ -29,6 +33,10 @@ namespace {
 
 /// Multiplier norm above which an SQP step is not a descent direction of phi.
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
+/// Relative decrease of phi below which a penalty (best-effort) iteration stops.
+constexpr double kStationarySlope = 1e-8;
+/// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
+constexpr int kAnalyticPenaltyIterations = 16;
 
 class Solver : SqpSolverBase {
  public:
@@ -50,23 +58,32 @@ class Solver : SqpSolverBase {
       MatN H = MatN::Zero(n_, n_);
       H.diagonal() = hf;
       add_constraint_curvature(y, H);
-      // Adding gamma Jc^T Jc leaves the equality-constrained QP's solution unchanged (Jc d = -c
-      // fixes that term) and makes H positive definite whenever the reduced Hessian is.
-      const double wmin = p_.weights.minCoeff();
-      H.noalias() += (10.0 * H.cwiseAbs().maxCoeff() / (wmin * wmin)) * (Jc_.transpose() * Jc_);
-      make_positive_definite(H, p_.hdiag);
+      const double gamma = augment(H);
       lie::Vec6 y_qp;
-      bool sqp = sqp_direction(u, g, H, d, y_qp) && y_qp.norm() <= kMaxMultiplier;
+      bool sqp = sqp_direction(u, g, H, d, y_qp);
+      // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
+      if (sqp) y_qp -= gamma * c_;
+      // With ||y|| > 1 the SQP step is still taken where it descends phi (slope g^T d - ||c||
+      // < 0, as the constraint's linearisation is met): far from the solution, the linearised
+      // QP's multiplier exceeds 1 transiently while the step itself is good.
+      sqp = sqp && (y_qp.norm() <= kMaxMultiplier || g.dot(d) - cn < 0.0);
       if (sqp) {
+        penalty_run_ = 0;
         y = y_qp;
         slope = g.dot(d) - cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
-        penalty_direction(u, g, hf, cn, d);
+        penalty_direction(u, g, hf, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations);
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
-      if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0)) {
+      // Penalty regime: stationary once the Newton decrease (-slope = g^T H^-1 g on the free
+      // variables, twice the model's predicted decrease) is below 1e-8 of phi. The tail of a
+      // best-effort step can still be linear (rate ~0.84 per iteration on the holonomic vertical
+      // helix at dt 0.2) and changes phi by less than that: 77 -> 51 iterations there, with the
+      // RMSE of all twelve paper runs the same to 5 digits.
+      const bool stationary = !sqp && -slope <= kStationarySlope * (1.0 + p_.f(u) + cn);
+      if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0) || stationary) {
         out.status = StepStatus::kBestEffort;  // stationary for phi with c != 0
         break;
       }
@@ -90,6 +107,34 @@ class Solver : SqpSolverBase {
   }
 
  private:
+  /// Adds gamma Jc^T Jc to H and returns gamma. On Jc d = -c that term is constant, so it leaves
+  /// the equality-constrained QP's solution unchanged, and for gamma large enough H becomes
+  /// positive definite whenever the reduced Hessian Z^T H Z (Z: a null-space basis of Jc) is.
+  /// gamma grows by 10x from 10 max|H| / min(w)^2 until H is; only if the reduced Hessian
+  /// itself is not (gamma capped), H is shifted by tau I (make_positive_definite). A shift alone
+  /// would add tau to every null-space direction: measured on the paper runs, H's smallest
+  /// eigenvalue was -10 where the reduced Hessian's was +0.096, the shift was 58x the
+  /// regularisers' curvature and the SQP iteration converged linearly (134 iterations).
+  double augment(MatN& H) const {
+    const double wmin = p_.weights.minCoeff();
+    const MatN JtJ = Jc_.transpose() * Jc_;
+    double gamma = 10.0 * H.cwiseAbs().maxCoeff() / (wmin * wmin);
+    MatN A = H + gamma * JtJ;
+    for (int k = 0; k < 8; ++k) {
+      if (Eigen::LLT<MatN>(A).info() == Eigen::Success) {
+        H = A;
+        return gamma;
+      }
+      gamma *= 10.0;
+      A = H + gamma * JtJ;
+    }
+    H = A;
+    make_positive_definite(H, p_.hdiag);
+    return gamma;
+  }
+
+  int penalty_run_ = 0;  // consecutive penalty iterations
+
   /// Equality-constrained QP step  min 1/2 d^T H d + g^T d  s.t.  c + Jc d = 0  with a primal
   /// active set on the box. Returns false when the linearised constraint cannot be met with the
   /// free variables (rank-deficient system).
@@ -105,18 +150,49 @@ class Solver : SqpSolverBase {
     return active_set_direction(u, g, H, d, y, solve, [](const lie::Vec6&) { return false; });
   }
 
-  /// Projected Newton step on f + ||c|| (c != 0).
-  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d) {
+  /// Projected Newton step on f + ||c|| (c != 0). Its Hessian is H_f + Jc^T (I - c^ c^T) Jc /
+  /// ||c|| + sum_i c^_i d2c_i; the last term is add_constraint_curvature()'s, which is exact only
+  /// near e = 0 (it leaves out the derivative of Jr^-1(e) and the base's own second-order term).
+  /// Far from it, in a start transient with a pose error of 0.2-1 m, that model made the
+  /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
+  /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
+  /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
+  /// Wright §8.1). It is used only after kAnalyticPenaltyIterations consecutive penalty
+  /// iterations: switched on from the first, it lands the holonomic vertical helix at dt 0.2 on
+  /// a different arm configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5). That
+  /// Hessian is made positive definite on the free variables only, by the least shift
+  /// (projected_newton_direction): a shift of the whole H by the 4x-growing tau of
+  /// make_positive_definite left it converging linearly (65 steps at the cap on the random
+  /// robots).
+  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d, bool exact) {
     const lie::Vec6 chat = c_ / cn;
     VecN g = g0;
     g.noalias() += Jc_.transpose() * chat;
-    const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
     MatN H(n_, n_);
-    H.noalias() = (Jc_.transpose() * P) / cn;
-    H.diagonal() += hf;
-    add_constraint_curvature(chat, H);
-    make_positive_definite(H, p_.hdiag);
-    projected_newton_direction(u, g, H, d);
+    if (exact) {
+      kinematics::StepKinematics kin;
+      lie::Vec6 e;
+      Mat6N J;
+      for (int i = 0; i < n_; ++i) {
+        VecN x = u;
+        const double h = 1e-6 * (1.0 + std::abs(u(i)));
+        x(i) += h;
+        p_.error_and_jacobian(x, kin, e, J);
+        const lie::Vec6 c = p_.weights.asDiagonal() * e;
+        VecN gx = p_.grad_f(x);
+        gx.noalias() += (p_.weights.asDiagonal() * J).transpose() * (c / c.norm());
+        H.col(i) = (gx - g) / h;
+      }
+      const MatN Hs = 0.5 * (H + H.transpose());
+      H = Hs;
+    } else {
+      const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
+      H.noalias() = (Jc_.transpose() * P) / cn;
+      H.diagonal() += hf;
+      add_constraint_curvature(chat, H);
+    }
+    if (!exact) make_positive_definite(H, p_.hdiag);
+    projected_newton_direction(u, g, H, d, /*shift_free=*/exact);
   }
 };
 

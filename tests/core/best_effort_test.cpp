@@ -8,7 +8,13 @@
 // iterations and time are printed by tests/bench/core/step_stats (`step_stats random [--sl2qp]`),
 // not asserted here: today about 78 % of the steps after the first second converge with either
 // solver, against the issue's 99.9 % (greedy steps lose reachable paths: a different IK branch
-// after the start transient, a differential-drive base that turned away).
+// after the start transient, a differential-drive base that turned away). By the reasons the
+// steps carry (step_stats random, 60 cases): of 1719 such steps, 1552 end with a bound of their
+// box active, most often a joint's position bound, and 167 with none: runs of best-effort steps
+// where the exact penalty with lambda_e = 25 prefers a residual of a few cm (with lambda_e = 250
+// those drop to 54 while the converged share stays at 78 %); 4 are isolated misses between two
+// converged steps. Since the default solver's penalty Newton step uses a finite-difference
+// Hessian, none of the 60 cases stops at max_iterations, but this test's cases still have one.
 
 #include <gtest/gtest.h>
 
@@ -22,6 +28,7 @@
 #include "slithers/core/metrics/metrics.hpp"
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
+#include "slithers/core/path/path.hpp"
 #include "slithers_test.hpp"
 
 namespace slithers {
@@ -139,6 +146,36 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
     for (std::size_t k = 0; k < a.size(); ++k) {
       ASSERT_EQ(a[k].u, b[k].u) << c.description << " step " << k;
       ASSERT_EQ(a[k].iterations, b[k].iterations) << c.description << " step " << k;
+    }
+  }
+}
+
+// The twelve paper runs (PAPER.md: both robots, three paths, dt 0.1 and 0.2) with the default
+// solver: no step stops at the iteration cap (before issue 13's solver changes two did, and the
+// start transient took up to 200 iterations; today at most 51), and every step that does not
+// converge (the start transient) ends with a bound of its box active, which says why.
+TEST(PaperRuns, BestEffortStepsStayBelowTheCapAndCarryTheirBounds) {
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    auto m = *model::make_shared_model(*model::builtin_model(robot));
+    for (double dt : {0.1, 0.2}) {
+      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 20.0;
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        const auto steps = optim::plan_all(m, *path::generate(name, gp), opt, optim::zero_state(*m));
+        ASSERT_TRUE(steps.ok()) << robot << " " << name;
+        for (const auto& s : *steps) {
+          const std::string where = std::string(robot) + " " + name + " dt " + std::to_string(dt) + " step " +
+                                    std::to_string(s.step);
+          EXPECT_NE(s.status, optim::StepStatus::kMaxIterations) << where;
+          EXPECT_LE(s.iterations, 100) << where;
+          if (s.status != optim::StepStatus::kConverged) {
+            EXPECT_FALSE(s.active_bounds.empty()) << where;
+          }
+        }
+      }
     }
   }
 }
