@@ -444,13 +444,15 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
     auto greedy = io::read_trajectory(greedy_in, model::husky_ur5e(), "greedy sine");
     ASSERT_TRUE(greedy.ok()) << greedy.error().message;
     // The path went through its CSV (quaternions), so against the core's plan of the generated
-    // path the match is to round-off, not bit for bit.
+    // path the match is to round-off, not bit for bit; a lookahead step leaves the later stages
+    // at kLookaheadPlanTolerance (1e-6, core/src/planner.cpp) and the next step starts from
+    // them, so round-off moves a lookahead plan by up to ~1e-4 (4.6e-5 measured in the transient).
     const auto local = in_process_plan("husky_ur5e", "sine", 2.0, 0.1, 4);
     ASSERT_EQ(steps->size(), local.size());
     ASSERT_EQ(greedy->size(), local.size());
     double from_greedy = 0.0;
     for (std::size_t i = 0; i < local.size(); ++i) {
-      EXPECT_LT(((*steps)[i].u - local[i].u).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << i;
+      EXPECT_LT(((*steps)[i].u - local[i].u).lpNorm<Eigen::Infinity>(), 1e-4) << "step " << i;
       from_greedy = std::max(from_greedy, ((*steps)[i].u - (*greedy)[i].u).lpNorm<Eigen::Infinity>());
     }
     EXPECT_GT(from_greedy, 1e-3) << "--lookahead 4 planned the greedy plan";

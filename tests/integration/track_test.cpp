@@ -99,10 +99,14 @@ TEST_F(ServiceTrack, PlansOwnStatesAsMeasurementsReproducePlan) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   ASSERT_EQ(got.size(), plan_.steps.size());
   // The base pose goes through a unit quaternion (about 1e-16 off the planner's rotation matrix),
-  // so equality holds to round-off rather than bit for bit.
+  // so equality holds to round-off rather than bit for bit. A best-effort step (start transient)
+  // ends at the penalty iteration's stationarity test (Newton decrease <= 1e-8 of phi,
+  // newton_solver.cpp), which round-off moves by up to ~1e-6, and the steps after it start from
+  // that history: 1e-6 (measured: <= 3e-9 here).
   for (std::size_t i = 0; i < got.size(); ++i) {
-    for (int k = 0; k < got[i].u_size(); ++k) EXPECT_NEAR(got[i].u(k), plan_.steps[i].u(k), 1e-9) << i << "," << k;
-    EXPECT_NEAR(got[i].position_error(), plan_.steps[i].position_error(), 1e-9) << i;
+    const double tol = 1e-6;
+    for (int k = 0; k < got[i].u_size(); ++k) EXPECT_NEAR(got[i].u(k), plan_.steps[i].u(k), tol) << i << "," << k;
+    EXPECT_NEAR(got[i].position_error(), plan_.steps[i].position_error(), tol) << i;
   }
 }
 

@@ -102,6 +102,18 @@ def check_result(r: slithers.PlanResult, n: int, nv: int) -> None:
     assert r.replica and r.summary.replica_id == r.replica
 
 
+# Plans of the same goals through another route (a path through arrays or a CSV, a quaternion for
+# a matrix) differ by round-off in their input. A best-effort step (its goal out of reach this
+# step) ends at the penalty iteration's stationarity test (Newton decrease <= 1e-8 of phi,
+# newton_solver.cpp), so round-off moves it by up to ~1e-6, and the steps after it start from that
+# history: the plans agree to 1e-6 (measured: <= 5e-7), not to the 1e-9 of a converged step alone.
+def assert_same_plan(a, ref) -> None:
+    assert a.u.shape == ref.u.shape
+    diff = np.abs(a.u - ref.u).max()
+    assert diff <= 1e-6, diff
+    assert np.allclose(a.ee_poses, ref.ee_poses, rtol=0, atol=1e-6)
+
+
 def test_plan_generator(client: slithers.Client) -> None:
     r = client.plan("husky_ur5e", "sine", duration=5.0)
     check_result(r, 50, 8)
@@ -120,7 +132,7 @@ def test_plan_arrays_and_csv_file(client: slithers.Client, tmp_path: Path) -> No
     r = client.plan("husky_ur5e", (ref.t, ref.goal_poses), dt=0.1)
     check_result(r, 30, 8)
     # (step durations come from differences of the times here: equal to the generator's dt to ~1e-16)
-    assert np.allclose(r.u, ref.u, rtol=0, atol=1e-9) and np.allclose(r.ee_poses, ref.ee_poses, rtol=0, atol=1e-9)
+    assert_same_plan(r, ref)
     # A path CSV file, read like the CLI reads it.
     f = tmp_path / "path.csv"
     rows = ["# a comment", slithers.PATH_CSV_HEADER]
@@ -130,7 +142,7 @@ def test_plan_arrays_and_csv_file(client: slithers.Client, tmp_path: Path) -> No
     assert t.shape == (30,) and poses.shape == (30, 7)
     r2 = client.plan("husky_ur5e", str(f))
     check_result(r2, 30, 8)
-    assert np.allclose(r2.u, ref.u, atol=1e-9)
+    assert_same_plan(r2, ref)
 
 
 def test_plan_inline_model_start_and_options(client: slithers.Client) -> None:
@@ -153,7 +165,7 @@ def test_plan_inline_model_start_and_options(client: slithers.Client) -> None:
     # quaternion in the model message: not the same bits).
     r4 = client.plan("husky_ur5e", "sine", duration=2.0, start=start, lambda_e=25.0, lambda_j=0.002,
                      tolerance=1e-8, max_iterations=100, steady_start=1.0)
-    assert np.allclose(r.u, r4.u, rtol=0, atol=1e-9)
+    assert_same_plan(r4, r)
 
 
 def test_plan_stream_yields_steps_then_summary(client: slithers.Client) -> None:
