@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "paper_runs.hpp"
 #include "random_robot.hpp"
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/metrics/metrics.hpp"
@@ -155,26 +156,16 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
 // start transient took up to 200 iterations; today at most 51), and every step that does not
 // converge (the start transient) ends with a bound of its box active, which says why.
 TEST(PaperRuns, BestEffortStepsStayBelowTheCapAndCarryTheirBounds) {
-  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
-    auto m = *model::make_shared_model(*model::builtin_model(robot));
-    for (double dt : {0.1, 0.2}) {
-      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
-        path::GeneratorParams gp;
-        gp.dt = dt;
-        gp.duration = 20.0;
-        optim::PlannerOptions opt;
-        opt.dt = dt;
-        const auto steps = optim::plan_all(m, *path::generate(name, gp), opt, optim::zero_state(*m));
-        ASSERT_TRUE(steps.ok()) << robot << " " << name;
-        for (const auto& s : *steps) {
-          const std::string where = std::string(robot) + " " + name + " dt " + std::to_string(dt) + " step " +
-                                    std::to_string(s.step);
-          EXPECT_NE(s.status, optim::StepStatus::kMaxIterations) << where;
-          EXPECT_LE(s.iterations, 100) << where;
-          if (s.status != optim::StepStatus::kConverged) {
-            EXPECT_FALSE(s.active_bounds.empty()) << where;
-          }
-        }
+  for (const auto& run : testing::paper_runs()) {
+    const auto steps = optim::plan_all(run.model, run.path, run.options, optim::zero_state(*run.model));
+    ASSERT_TRUE(steps.ok()) << run.robot << " " << run.path_name;
+    for (const auto& s : *steps) {
+      const std::string where =
+          run.robot + " " + run.path_name + " dt " + std::to_string(run.dt) + " step " + std::to_string(s.step);
+      EXPECT_NE(s.status, optim::StepStatus::kMaxIterations) << where;
+      EXPECT_LE(s.iterations, 100) << where;
+      if (s.status != optim::StepStatus::kConverged) {
+        EXPECT_FALSE(s.active_bounds.empty()) << where;
       }
     }
   }

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "jump_path.hpp"
+#include "paper_runs.hpp"
 #include "random_robot.hpp"
 #include "sprint_path.hpp"
 #include "slithers/core/metrics/metrics.hpp"
@@ -94,44 +95,35 @@ int run_paper(int repeat, bool dump) {
              "robot", "path", "dt", "med us", "p99 us", "max us", "p99/m", "max/m", "itmax", "itmean", "conv", "best",
              "maxit", "pos RMSE", "rot RMSE", "st pos", "st rot", "bv", "st jrk");
   Histogram all;
-  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
-    auto m = *model::make_shared_model(*model::builtin_model(robot));
-    for (double dt : {0.1, 0.2}) {
-      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
-        path::GeneratorParams gp;
-        gp.dt = dt;
-        gp.duration = 20.0;
-        const path::Path path = *path::generate(name, gp);
-        optim::PlannerOptions opt;
-        opt.dt = dt;
-        opt.exact_penalty_subproblem = g_sl2qp;
-        const optim::State start = optim::zero_state(*m);
-        const auto steps = plan_min_time(m, path, opt, start, repeat);
-        const metrics::Metrics mt = metrics::compute(*m, steps, start, 2.0);
-        std::vector<double> times;
-        int itmax = 0, counts[4] = {0, 0, 0, 0};
-        double itsum = 0.0;
-        for (const auto& s : steps) {
-          times.push_back(s.solve_time_us);
-          itmax = std::max(itmax, s.iterations);
-          itsum += s.iterations;
-          ++counts[static_cast<int>(s.status)];
-          all.add(s.iterations);
-          if (dump && (s.status != optim::StepStatus::kConverged || s.iterations > 15))
-            fmt::print("   step {:3} t {:5.2f} {:<14} it {:3} {:8.1f} us  pos {:.3e} rot {:.3e}\n", s.step, s.t,
-                       optim::to_string(s.status), s.iterations, s.solve_time_us, s.position_error,
-                       s.rotation_error);
-        }
-        const double med = quantile(times, 0.5), p99 = quantile(times, 0.99), mx = quantile(times, 1.0);
-        fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:8.1f} {:6.1f} {:6.1f} | {:5} {:6.2f} | {:4} {:4} {:4} | "
-                   "{:8.5f} {:8.5f} | {:9.2e} {:9.2e} | {:3} {:6.2f}{}\n",
-                   robot == std::string_view("husky_ur5e") ? "NH" : "H", name, dt, med, p99, mx, p99 / med, mx / med,
-                   itmax, itsum / static_cast<double>(steps.size()), counts[0], counts[1], counts[2],
-                   mt.whole.position_rmse, mt.whole.rotation_rmse, mt.steady.max_position_error,
-                   mt.steady.max_rotation_error, mt.bound_violations,
-                   std::max(mt.steady_max_joint_jerk, mt.steady_max_base_jerk), counts[3] > 0 ? " FAILED STEPS" : "");
-      }
+  for (const auto& run : testing::paper_runs()) {
+    const auto& m = run.model;
+    optim::PlannerOptions opt = run.options;
+    opt.exact_penalty_subproblem = g_sl2qp;
+    const optim::State start = optim::zero_state(*m);
+    const auto steps = plan_min_time(m, run.path, opt, start, repeat);
+    const metrics::Metrics mt = metrics::compute(*m, steps, start, 2.0);
+    std::vector<double> times;
+    int itmax = 0, counts[4] = {0, 0, 0, 0};
+    double itsum = 0.0;
+    for (const auto& s : steps) {
+      times.push_back(s.solve_time_us);
+      itmax = std::max(itmax, s.iterations);
+      itsum += s.iterations;
+      ++counts[static_cast<int>(s.status)];
+      all.add(s.iterations);
+      if (dump && (s.status != optim::StepStatus::kConverged || s.iterations > 15))
+        fmt::print("   step {:3} t {:5.2f} {:<14} it {:3} {:8.1f} us  pos {:.3e} rot {:.3e}\n", s.step, s.t,
+                   optim::to_string(s.status), s.iterations, s.solve_time_us, s.position_error,
+                   s.rotation_error);
     }
+    const double med = quantile(times, 0.5), p99 = quantile(times, 0.99), mx = quantile(times, 1.0);
+    fmt::print("{:<8} {:<17} {:>4} | {:7.1f} {:7.1f} {:8.1f} {:6.1f} {:6.1f} | {:5} {:6.2f} | {:4} {:4} {:4} | "
+               "{:8.5f} {:8.5f} | {:9.2e} {:9.2e} | {:3} {:6.2f}{}\n",
+               run.robot == "husky_ur5e" ? "NH" : "H", run.path_name, run.dt, med, p99, mx, p99 / med, mx / med,
+               itmax, itsum / static_cast<double>(steps.size()), counts[0], counts[1], counts[2],
+               mt.whole.position_rmse, mt.whole.rotation_rmse, mt.steady.max_position_error,
+               mt.steady.max_rotation_error, mt.bound_violations,
+               std::max(mt.steady_max_joint_jerk, mt.steady_max_base_jerk), counts[3] > 0 ? " FAILED STEPS" : "");
   }
   fmt::print("iterations per step, all runs:{}\n", all.str());
   return 0;
@@ -257,24 +249,14 @@ int run_lookahead(int lookahead, int repeat) {
                l.metrics.bound_violations);
   };
   std::vector<double> ratios;
-  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
-    auto m = *model::make_shared_model(*model::builtin_model(robot));
-    for (double dt : {0.1, 0.2}) {
-      for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
-        path::GeneratorParams gp;
-        gp.dt = dt;
-        gp.duration = 20.0;
-        const path::Path path = *path::generate(name, gp);
-        optim::PlannerOptions opt;
-        opt.dt = dt;
-        const optim::State start = optim::zero_state(*m);
-        const RunStats g = run_stats(m, path, opt, start, repeat);
-        opt.lookahead = lookahead;
-        const RunStats l = run_stats(m, path, opt, start, repeat);
-        ratios.push_back(l.median_us / g.median_us);
-        row(robot == std::string_view("husky_ur5e") ? "NH" : "H", name, dt, g, l);
-      }
-    }
+  for (const auto& run : testing::paper_runs()) {
+    optim::PlannerOptions opt = run.options;
+    const optim::State start = optim::zero_state(*run.model);
+    const RunStats g = run_stats(run.model, run.path, opt, start, repeat);
+    opt.lookahead = lookahead;
+    const RunStats l = run_stats(run.model, run.path, opt, start, repeat);
+    ratios.push_back(l.median_us / g.median_us);
+    row(run.robot == "husky_ur5e" ? "NH" : "H", run.path_name, run.dt, g, l);
   }
   for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
     auto m = *model::make_shared_model(*model::builtin_model(robot));
