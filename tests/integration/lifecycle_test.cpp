@@ -75,8 +75,15 @@ TEST_P(ServiceStreaming, ClientThatStopsReadingDoesNotMakeTheServerSolveEverythi
   auto reader = stub->Plan(&ctx, long_request());
   v1::PlanResponse resp;
   ASSERT_TRUE(reader->Read(&resp));
-  // Wait for the solver to block on the full queue: the count stops growing well short of the path
-  // (unchanged for 200 ms: a lookahead step on a loaded machine may take tens of ms).
+  // Wait for the queue (256 steps) to fill, however slow the steps: a lookahead step under
+  // ThreadSanitizer on a loaded machine can take longer than the 200 ms below (the first, the
+  // start transient, did: the count stood at 1).
+  const auto fill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (live->server->steps_solved() < 256u && std::chrono::steady_clock::now() < fill_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Then for the solver to block on the full queue: the count stops growing well short of the
+  // path (unchanged for 200 ms).
   std::uint64_t last = 0;
   int unchanged = 0;
   for (int i = 0; i < 1000 && unchanged < 10; ++i) {
