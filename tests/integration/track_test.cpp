@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 
 #include "service_test_support.hpp"
@@ -15,6 +16,29 @@ namespace slithers::testing {
 namespace {
 
 constexpr double kDuration = 3.0;  // 30 steps
+
+/// One Track session: `start`, then each goal in turn, reading each answer after its goal.
+std::vector<v1::StepResult> track_session(v1::PlannerService::Stub& stub, const v1::TrackStart& start,
+                                          const std::vector<v1::TrackGoal>& goals, grpc::Status* status) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto stream = stub.Track(&ctx);
+  v1::TrackRequest first;
+  *first.mutable_start() = start;
+  EXPECT_TRUE(stream->Write(first));
+  std::vector<v1::StepResult> out;
+  for (const auto& goal : goals) {
+    v1::TrackRequest req;
+    *req.mutable_goal() = goal;
+    if (!stream->Write(req)) break;
+    v1::TrackResponse resp;
+    if (!stream->Read(&resp)) break;
+    out.push_back(resp.step());
+  }
+  stream->WritesDone();
+  *status = stream->Finish();
+  return out;
+}
 
 class ServiceTrack : public ::testing::Test {
  protected:
@@ -43,27 +67,15 @@ class ServiceTrack : public ::testing::Test {
 
   /// One Track session: start, then goal i (with measured[i] when set), reading each answer.
   std::vector<v1::StepResult> track(const std::vector<std::optional<v1::State>>& measured, grpc::Status* status) {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-    auto stream = live_->stub->Track(&ctx);
-    v1::TrackRequest start;
-    start.mutable_start()->set_robot_name("husky_ur5e");
-    EXPECT_TRUE(stream->Write(start));
-    std::vector<v1::StepResult> out;
+    v1::TrackStart start;
+    start.set_robot_name("husky_ur5e");
+    std::vector<v1::TrackGoal> goals(path_.size());
     for (std::size_t i = 0; i < path_.size(); ++i) {
-      v1::TrackRequest req;
-      auto* g = req.mutable_goal();
-      g->set_t(path_[i].t);
-      *g->mutable_goal() = wire_[i];
-      if (i < measured.size() && measured[i]) *g->mutable_measured() = *measured[i];
-      if (!stream->Write(req)) break;
-      v1::TrackResponse resp;
-      if (!stream->Read(&resp)) break;
-      out.push_back(resp.step());
+      goals[i].set_t(path_[i].t);
+      *goals[i].mutable_goal() = wire_[i];
+      if (i < measured.size() && measured[i]) *goals[i].mutable_measured() = *measured[i];
     }
-    stream->WritesDone();
-    *status = stream->Finish();
-    return out;
+    return track_session(*live_->stub, start, goals, status);
   }
 
   std::unique_ptr<LiveServer> live_;
@@ -197,32 +209,20 @@ class ServiceTrackLookahead : public ::testing::TestWithParam<const char*> {
 
   /// Goal i with the next `preview` goals of the path (fewer near its end) as its preview.
   std::vector<v1::StepResult> track(std::size_t preview, grpc::Status* status) const {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-    auto stream = live_->stub->Track(&ctx);
-    v1::TrackRequest start;
-    start.mutable_start()->set_robot_name(GetParam());
-    *start.mutable_start()->mutable_options() = options();
-    EXPECT_TRUE(stream->Write(start));
-    std::vector<v1::StepResult> out;
+    v1::TrackStart start;
+    start.set_robot_name(GetParam());
+    *start.mutable_options() = options();
+    std::vector<v1::TrackGoal> goals(wire_.size());
     for (std::size_t i = 0; i < wire_.size(); ++i) {
-      v1::TrackRequest req;
-      auto* g = req.mutable_goal();
-      g->set_t(wire_[i].t());
-      *g->mutable_goal() = wire_[i].pose();
+      goals[i].set_t(wire_[i].t());
+      *goals[i].mutable_goal() = wire_[i].pose();
       for (std::size_t j = i + 1; j < std::min(wire_.size(), i + 1 + preview); ++j) {
-        auto* p = g->add_preview();
+        auto* p = goals[i].add_preview();
         p->set_t(wire_[j].t());
         *p->mutable_pose() = wire_[j].pose();
       }
-      if (!stream->Write(req)) break;
-      v1::TrackResponse resp;
-      if (!stream->Read(&resp)) break;
-      out.push_back(resp.step());
     }
-    stream->WritesDone();
-    *status = stream->Finish();
-    return out;
+    return track_session(*live_->stub, start, goals, status);
   }
 
   std::unique_ptr<LiveServer> live_;

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -249,38 +250,28 @@ int run_lookahead(int lookahead, int repeat) {
                l.metrics.bound_violations);
   };
   std::vector<double> ratios;
+  // Greedy and lookahead on the same path, in the same run.
+  const auto compare = [&](const char* robot, const std::string& name, double dt,
+                           const std::shared_ptr<const model::RobotModel>& m, const path::Path& path,
+                           optim::PlannerOptions opt, const optim::State& start) {
+    const RunStats g = run_stats(m, path, opt, start, repeat);
+    opt.lookahead = lookahead;
+    const RunStats l = run_stats(m, path, opt, start, repeat);
+    ratios.push_back(l.median_us / g.median_us);
+    row(robot, name, dt, g, l);
+  };
   for (const auto& run : testing::paper_runs()) {
-    optim::PlannerOptions opt = run.options;
-    const optim::State start = optim::zero_state(*run.model);
-    const RunStats g = run_stats(run.model, run.path, opt, start, repeat);
-    opt.lookahead = lookahead;
-    const RunStats l = run_stats(run.model, run.path, opt, start, repeat);
-    ratios.push_back(l.median_us / g.median_us);
-    row(run.robot == "husky_ur5e" ? "NH" : "H", run.path_name, run.dt, g, l);
+    compare(run.robot == "husky_ur5e" ? "NH" : "H", run.path_name, run.dt, run.model, run.path, run.options,
+            optim::zero_state(*run.model));
   }
   for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
     auto m = *model::make_shared_model(*model::builtin_model(robot));
     const optim::State start = testing::bent_start(*m);
-    const path::Path path = testing::jump_path(*m, start, 1.0, 0.1);
     optim::PlannerOptions opt;
     opt.dt = 0.1;
-    const RunStats g = run_stats(m, path, opt, start, repeat);
-    opt.lookahead = lookahead;
-    const RunStats l = run_stats(m, path, opt, start, repeat);
-    ratios.push_back(l.median_us / g.median_us);
-    row(robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim", "jump 1 m", 0.1, g, l);
-  }
-  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
-    auto m = *model::make_shared_model(*model::builtin_model(robot));
-    const optim::State start = testing::bent_start(*m);
-    const path::Path path = testing::sprint_path(*m, start, 1.5, 1.0, 0.1);
-    optim::PlannerOptions opt;
-    opt.dt = 0.1;
-    const RunStats g = run_stats(m, path, opt, start, repeat);
-    opt.lookahead = lookahead;
-    const RunStats l = run_stats(m, path, opt, start, repeat);
-    ratios.push_back(l.median_us / g.median_us);
-    row(robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim", "sprint", 0.1, g, l);
+    const char* label = robot == std::string_view("husky_ur5e_limits") ? "NH lim" : "H lim";
+    compare(label, "jump 1 m", 0.1, m, testing::jump_path(*m, start, 1.0, 0.1), opt, start);
+    compare(label, "sprint", 0.1, m, testing::sprint_path(*m, start, 1.5, 1.0, 0.1), opt, start);
   }
   fmt::print("median step time ratio lookahead {} / greedy over the runs: median {:.1f}, largest {:.1f}\n",
              lookahead, quantile(ratios, 0.5), quantile(ratios, 1.0));
