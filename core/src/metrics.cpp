@@ -185,8 +185,11 @@ struct Totals {
   std::size_t converged = 0;
   std::size_t steady_unconverged = 0;
   std::size_t violations = 0;
+  int min_horizon = 0, max_horizon = 0;
 
   void add(const optim::StepResult& s, bool steady) {
+    min_horizon = solve_us.empty() ? s.horizon : std::min(min_horizon, s.horizon);
+    max_horizon = solve_us.empty() ? s.horizon : std::max(max_horizon, s.horizon);
     solve_us.push_back(s.solve_time_us);
     solve_sum += s.solve_time_us;
     iteration_sum += s.iterations;
@@ -216,6 +219,8 @@ Metrics assemble(const model::RobotModel& model, const WindowAcc& whole, const W
   m.converged_steps = totals.converged;
   m.steady_unconverged_steps = totals.steady_unconverged;
   m.bound_violations = totals.violations;
+  m.min_horizon = totals.min_horizon;
+  m.max_horizon = totals.max_horizon;
 
   // Table I aggregates, by variable name (built-in models: base_omega, base_v | base_vx, base_vy).
   const auto copy_stats = [&](int idx, double& vel, double& acc, double& jerk) {

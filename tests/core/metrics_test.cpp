@@ -90,6 +90,9 @@ bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == 
   check("p99_solve_us", a.p99_solve_us, b.p99_solve_us);
   check("mean_iterations", a.mean_iterations, b.mean_iterations);
   if (a.converged_steps != b.converged_steps) diff << "\n converged_steps";
+  if (a.min_horizon != b.min_horizon || a.max_horizon != b.max_horizon)
+    diff << "\n horizon: " << a.min_horizon << ".." << a.max_horizon << " vs " << b.min_horizon << ".."
+         << b.max_horizon;
   if (a.bound_violations != b.bound_violations)
     diff << "\n bound_violations: " << a.bound_violations << " vs " << b.bound_violations;
   check("fwd_v", a.max_forward_velocity, b.max_forward_velocity);
@@ -240,6 +243,20 @@ TEST(MetricsCompute, SolveTimeStatistics) {
   EXPECT_DOUBLE_EQ(r2.p99_solve_us, 198.0);
   many.pop_back();  // 199 samples: 2..200, median 101
   EXPECT_DOUBLE_EQ(compute(m, many, rest(m)).median_solve_us, 101.0);
+}
+
+TEST(MetricsCompute, HorizonRangeOfTheSteps) {
+  const RobotModel m = small_model();
+  EXPECT_EQ(compute(m, {}, rest(m)).max_horizon, 0);
+  std::vector<StepResult> steps = synthetic(m);
+  EXPECT_EQ(compute(m, steps, rest(m)).min_horizon, 1);  // greedy steps
+  EXPECT_EQ(compute(m, steps, rest(m)).max_horizon, 1);
+  // A lookahead of 5 shrinking over the last four steps of the path: 5, ..., 5, 4, 3, 2, 1.
+  for (std::size_t k = 0; k < steps.size(); ++k)
+    steps[k].horizon = static_cast<int>(std::min<std::size_t>(5, steps.size() - k));
+  const Metrics r = compute(m, steps, rest(m));
+  EXPECT_EQ(r.min_horizon, 1);
+  EXPECT_EQ(r.max_horizon, 5);
 }
 
 TEST(MetricsCompute, TableOneAggregatesDifferentialDrive) {

@@ -258,6 +258,10 @@ TEST_P(ServiceTrackLookahead, PreviewsReproducePlanBitwise) {
   for (std::size_t i = 0; i < planned.steps.size(); ++i) {
     EXPECT_EQ(planned.steps[i].horizon(), std::min<std::size_t>(kLookahead, wire_.size() - i)) << "step " << i;
   }
+  // The summary states that range.
+  ASSERT_TRUE(planned.summary.has_value());
+  EXPECT_EQ(planned.summary->min_horizon(), 1u);
+  EXPECT_EQ(planned.summary->max_horizon(), static_cast<std::uint32_t>(kLookahead));
   grpc::Status status;
   // Exactly the N - 1 goals a horizon uses, and more than that (the rest is ignored).
   for (const std::size_t preview : {std::size_t{kLookahead - 1}, std::size_t{kLookahead + 3}}) {

@@ -244,6 +244,8 @@ def test_lookahead_plan_and_track_with_previews(client: slithers.Client) -> None
     ref = client.plan("holonomic_ur5e", (greedy.t, greedy.goal_poses), dt=0.1, lookahead=n)
     # The horizon shrinks over the last goals of the path.
     assert list(ref.horizon) == [min(n, 20 - i) for i in range(20)]
+    assert (ref.summary.min_horizon, ref.summary.max_horizon) == (1, n)
+    assert (greedy.summary.min_horizon, greedy.summary.max_horizon) == (1, 1)
     assert np.abs(ref.u - greedy.u).max() > 1e-3
     # Track with the next n - 1 goals of that path as each goal's preview plans what Plan plans,
     # bit for bit (the path as sent: a step's goal_pose is the server's re-encoding of it).

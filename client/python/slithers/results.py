@@ -157,7 +157,8 @@ class Summary:
 
     The ``max_*`` aggregates are ``None`` where the model has no such variable (e.g. translation
     for a differential drive). Units: m/s, m/s², m/s³ for forward/translation, rad/s… for angular
-    and joints; solve times in microseconds, ``wall_time_s`` in seconds.
+    and joints; solve times in microseconds, ``wall_time_s`` in seconds. ``min_horizon`` and
+    ``max_horizon``: the fewest and most goals a step optimised together (``Step.horizon``).
     """
 
     steps_solved: int
@@ -171,6 +172,8 @@ class Summary:
     converged_steps: int
     bound_violations: int
     steady_unconverged_steps: int
+    min_horizon: int
+    max_horizon: int
     max_forward_velocity: Optional[float]
     max_forward_acceleration: Optional[float]
     max_forward_jerk: Optional[float]
@@ -200,7 +203,7 @@ class Summary:
                    mean_solve_us=s.mean_solve_us, median_solve_us=s.median_solve_us, p99_solve_us=s.p99_solve_us,
                    mean_iterations=s.mean_iterations, converged_steps=s.converged_steps,
                    bound_violations=s.bound_violations, steady_unconverged_steps=s.steady_unconverged_steps,
-                   wall_time_s=s.wall_time_s, replica_id=s.replica_id,
+                   min_horizon=s.min_horizon, max_horizon=s.max_horizon, wall_time_s=s.wall_time_s, replica_id=s.replica_id,
                    message=s, **{name: _opt(s, name) for name in optional})
 
 

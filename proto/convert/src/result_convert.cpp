@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include "fields.hpp"
@@ -149,6 +150,8 @@ v1::Summary to_proto(const metrics::Metrics& m, std::size_t steps_solved) {
   out.set_mean_iterations(m.mean_iterations);
   out.set_converged_steps(m.converged_steps);
   out.set_steady_unconverged_steps(m.steady_unconverged_steps);
+  out.set_min_horizon(static_cast<std::uint32_t>(std::max(m.min_horizon, 0)));
+  out.set_max_horizon(static_cast<std::uint32_t>(std::max(m.max_horizon, 0)));
   out.set_bound_violations(m.bound_violations);
   const auto opt = [&](double v, void (v1::Summary::*set)(double)) {
     if (!std::isnan(v)) (out.*set)(v);
@@ -181,6 +184,8 @@ metrics::Metrics metrics_from_proto(const v1::Summary& s) {
   m.mean_iterations = s.mean_iterations();
   m.converged_steps = s.converged_steps();
   m.steady_unconverged_steps = s.steady_unconverged_steps();
+  m.min_horizon = static_cast<int>(std::min<std::uint32_t>(s.min_horizon(), optim::kMaxLookahead));
+  m.max_horizon = static_cast<int>(std::min<std::uint32_t>(s.max_horizon(), optim::kMaxLookahead));
   m.bound_violations = s.bound_violations();
   const auto get = [](bool has, double v) { return has ? v : kNaN; };
   m.max_forward_velocity = get(s.has_max_forward_velocity(), s.max_forward_velocity());

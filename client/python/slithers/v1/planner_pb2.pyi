@@ -326,7 +326,7 @@ class StepResult(_message.Message):
     def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ..., horizon: _Optional[int] = ...) -> None: ...
 
 class Summary(_message.Message):
-    __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steady_unconverged_steps", "steps_solved", "wall_time_s", "whole"]
+    __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_horizon", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "min_horizon", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steady_unconverged_steps", "steps_solved", "wall_time_s", "whole"]
     BOUND_VIOLATIONS_FIELD_NUMBER: _ClassVar[int]
     CONVERGED_STEPS_FIELD_NUMBER: _ClassVar[int]
     MAX_ANGULAR_ACCELERATION_FIELD_NUMBER: _ClassVar[int]
@@ -335,6 +335,7 @@ class Summary(_message.Message):
     MAX_FORWARD_ACCELERATION_FIELD_NUMBER: _ClassVar[int]
     MAX_FORWARD_JERK_FIELD_NUMBER: _ClassVar[int]
     MAX_FORWARD_VELOCITY_FIELD_NUMBER: _ClassVar[int]
+    MAX_HORIZON_FIELD_NUMBER: _ClassVar[int]
     MAX_JOINT_ACCELERATION_FIELD_NUMBER: _ClassVar[int]
     MAX_JOINT_JERK_FIELD_NUMBER: _ClassVar[int]
     MAX_JOINT_VELOCITY_FIELD_NUMBER: _ClassVar[int]
@@ -344,6 +345,7 @@ class Summary(_message.Message):
     MEAN_ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     MEAN_SOLVE_US_FIELD_NUMBER: _ClassVar[int]
     MEDIAN_SOLVE_US_FIELD_NUMBER: _ClassVar[int]
+    MIN_HORIZON_FIELD_NUMBER: _ClassVar[int]
     P99_SOLVE_US_FIELD_NUMBER: _ClassVar[int]
     REPLICA_ID_FIELD_NUMBER: _ClassVar[int]
     STEADY_FIELD_NUMBER: _ClassVar[int]
@@ -362,6 +364,7 @@ class Summary(_message.Message):
     max_forward_acceleration: float
     max_forward_jerk: float
     max_forward_velocity: float
+    max_horizon: int
     max_joint_acceleration: float
     max_joint_jerk: float
     max_joint_velocity: float
@@ -371,6 +374,7 @@ class Summary(_message.Message):
     mean_iterations: float
     mean_solve_us: float
     median_solve_us: float
+    min_horizon: int
     p99_solve_us: float
     replica_id: str
     steady: MetricsWindow
@@ -381,7 +385,7 @@ class Summary(_message.Message):
     steps_solved: int
     wall_time_s: float
     whole: MetricsWindow
-    def __init__(self, steps_solved: _Optional[int] = ..., whole: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady_start: _Optional[float] = ..., mean_solve_us: _Optional[float] = ..., median_solve_us: _Optional[float] = ..., p99_solve_us: _Optional[float] = ..., mean_iterations: _Optional[float] = ..., converged_steps: _Optional[int] = ..., bound_violations: _Optional[int] = ..., max_forward_velocity: _Optional[float] = ..., max_forward_acceleration: _Optional[float] = ..., max_forward_jerk: _Optional[float] = ..., max_translation_velocity: _Optional[float] = ..., max_translation_acceleration: _Optional[float] = ..., max_translation_jerk: _Optional[float] = ..., max_angular_velocity: _Optional[float] = ..., max_angular_acceleration: _Optional[float] = ..., max_angular_jerk: _Optional[float] = ..., max_joint_velocity: _Optional[float] = ..., max_joint_acceleration: _Optional[float] = ..., max_joint_jerk: _Optional[float] = ..., steady_max_joint_jerk: _Optional[float] = ..., steady_max_base_jerk: _Optional[float] = ..., wall_time_s: _Optional[float] = ..., replica_id: _Optional[str] = ..., steady_unconverged_steps: _Optional[int] = ...) -> None: ...
+    def __init__(self, steps_solved: _Optional[int] = ..., whole: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady: _Optional[_Union[MetricsWindow, _Mapping]] = ..., steady_start: _Optional[float] = ..., mean_solve_us: _Optional[float] = ..., median_solve_us: _Optional[float] = ..., p99_solve_us: _Optional[float] = ..., mean_iterations: _Optional[float] = ..., converged_steps: _Optional[int] = ..., bound_violations: _Optional[int] = ..., max_forward_velocity: _Optional[float] = ..., max_forward_acceleration: _Optional[float] = ..., max_forward_jerk: _Optional[float] = ..., max_translation_velocity: _Optional[float] = ..., max_translation_acceleration: _Optional[float] = ..., max_translation_jerk: _Optional[float] = ..., max_angular_velocity: _Optional[float] = ..., max_angular_acceleration: _Optional[float] = ..., max_angular_jerk: _Optional[float] = ..., max_joint_velocity: _Optional[float] = ..., max_joint_acceleration: _Optional[float] = ..., max_joint_jerk: _Optional[float] = ..., steady_max_joint_jerk: _Optional[float] = ..., steady_max_base_jerk: _Optional[float] = ..., wall_time_s: _Optional[float] = ..., replica_id: _Optional[str] = ..., steady_unconverged_steps: _Optional[int] = ..., min_horizon: _Optional[int] = ..., max_horizon: _Optional[int] = ...) -> None: ...
 
 class TimedPose(_message.Message):
     __slots__ = ["pose", "t"]

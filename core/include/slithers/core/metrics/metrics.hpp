@@ -55,6 +55,9 @@ struct Metrics {
   /// Steps at which some variable is outside its position/velocity/acceleration bounds by more
   /// than 1e-9 (relative to the bound's scale), with the start state as the history of step 0.
   std::size_t bound_violations = 0;
+  /// Fewest and most goals a step optimised together (StepResult::horizon): the lookahead where
+  /// that many goals were known, fewer near the end of a path; 1 for greedy steps, 0 if no steps.
+  int min_horizon = 0, max_horizon = 0;
 
   // Table I aggregates of `whole` (NaN where the model has no such variable):
   double max_forward_velocity = 0.0, max_forward_acceleration = 0.0, max_forward_jerk = 0.0;
