@@ -1,5 +1,5 @@
 #!/bin/sh
-# slithers-paper --lookahead: a bad value exits non-zero naming the flag; N > 1 with an NLopt
+# slithers-paper --lookahead: a bad value exits 2 (a usage error) naming the flag, as does --dt 0; N > 1 with an NLopt
 # algorithm exits 2 saying why; a run states its lookahead in the header and, above 1, the
 # horizon range per case (it shrinks over each path's last steps).
 #   paper_lookahead.sh PATH/TO/slithers-paper
@@ -10,9 +10,16 @@ fail() {
   exit 1
 }
 for bad in 0 101 -1 abc; do
-  if out=$("$paper" --lookahead "$bad" 2>&1); then fail "--lookahead $bad exited 0"; fi
+  out=$("$paper" --lookahead "$bad" 2>&1)
+  rc=$?
+  [ "$rc" -eq 2 ] || fail "--lookahead $bad: exit $rc, want 2: $out"
   echo "$out" | grep -q -- "--lookahead" || fail "--lookahead $bad: the message does not name the flag: $out"
 done
+out=$("$paper" --dt 0 2>&1)
+rc=$?
+[ "$rc" -eq 2 ] || fail "--dt 0: exit $rc, want 2: $out"
+echo "$out" | grep -q -- "--dt" || fail "--dt 0: the message does not name the flag: $out"
+"$paper" --help > /dev/null 2>&1 || fail "--help exited $?"
 out=$("$paper" --lookahead 3 --algorithm slsqp 2>&1)
 rc=$?
 [ "$rc" -eq 2 ] || fail "--lookahead 3 --algorithm slsqp: exit $rc, want 2: $out"

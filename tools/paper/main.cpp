@@ -116,7 +116,13 @@ int main(int argc, char** argv) {
                fmt::format("exit 1 unless every case meets the targets: steady (t >= {} s) error <= 1 um / 1 urad, "
                            "steady jerk <= 5, no bound violations, NH RMSE <= the reference's",
                            metrics::kDefaultSteadyStart));
-  CLI11_PARSE(app, argc, argv);
+  // A usage error (a value out of range, an unknown flag) exits 2, as the slithers CLI does
+  // (client/cli/run.cpp), not with CLI11's own codes (105 for a failed check); --help exits 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   auto alg = optim::parse_algorithm(algorithm);
   auto em = optim::parse_error_model(error_model);
