@@ -685,8 +685,16 @@ class Horizon {
       // step, and with it the descent, off).
       // Newton with the second-order terms; where they make it indefinite, Gauss-Newton (positive
       // semidefinite stage terms plus f's positive diagonal); a shift only as a last resort.
+      // An iteration after one whose second-order terms made a stage indefinite starts with
+      // Gauss-Newton: the terms come from the multipliers, which one update moves little, so the
+      // pass with them would most likely fail again (measured, step_stats lookahead, N = 10: 56 %
+      // of the passes with them failed, at the fourth stage from the end on average, ~11 % of the
+      // solver's time; with this, Newton iterations +1.6 % in all, median step time ratio to
+      // greedy over the runs 71.3 -> 67.6, --repeat 3). Every other iteration still tries them,
+      // so the quadratic phase starts at most one iteration later.
       double reg = 0.0;
-      bool curvature = !gauss_newton_next;
+      bool curvature = !gauss_newton_next && !curvature_failed_;
+      const bool tried_curvature = curvature;
       gauss_newton_next = false;
       for (int pass = 0; pass < kMaxHoldPasses; ++pass) {
         while (!backward(reg, curvature)) {
@@ -700,6 +708,7 @@ class Horizon {
             return Inner::kFailed;
           }
         }
+        curvature_failed_ = tried_curvature && !curvature;
         forward(D);
         bool more = false;
         for (int i = 0; i < M_; ++i) {
@@ -785,6 +794,7 @@ class Horizon {
   double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
   double step_taken_ = 0.0;              // fraction of the last forward()'s step taken
   bool failed_ = false;
+  bool curvature_failed_ = false;        // the last iteration's pass with curvature failed
 };
 
 }  // namespace
