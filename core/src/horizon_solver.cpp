@@ -25,7 +25,8 @@
 //    terms by Baker-Campbell-Hausdorff (add_curvature: within a stage's pose chain as in the greedy
 //    solver, and through the base integration; dropped for an iteration where they make a stage's
 //    reduced Hessian indefinite), solved by a Riccati recursion over the
-//    stages with state x_i = [xi_{i-1}; du_{i-1}; du_{i-2} (; du_{i-3} with jerk)]: xi the base
+//    stages with state x_i = [xi_{i-1}; du_{i-1}; du_{i-2} (; du_{i-3} of the joints, with jerk:
+//    only a joint's jerk reads u_{i-3}, so nx = 6 + 3 n - nb, 30 on the holonomic robot)]: xi the base
 //    pose perturbation (right, body), propagated by xi_i = Ad(Exp(-V_i h_i)) xi_{i-1} + Jr(V_i h_i)
 //    h_i S du_i^base ([SOLA] Eq. (179)), the others the history the motion, jerk and acceleration
 //    terms need. Cost O(M (nx^2 n + n^3)); a dense Newton over M n variables would be O(M^3 n^3).
@@ -181,7 +182,7 @@ class Horizon {
         nb_(m_.num_base()),
         M_(p.horizon()),
         nh_(p.lambda_j > 0.0 ? 3 : 2),
-        nx_(6 + nh_ * n_),
+        nx_(6 + 2 * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
         nz_(nx_ + n_),
         st_(static_cast<std::size_t>(M_)) {}
 
@@ -290,7 +291,9 @@ class Horizon {
     return j == -1 ? p_.u1 : j == -2 ? p_.u2 : p_.u3;
   }
   double hprev(int i) const { return i == 0 ? p_.h_prev : p_.stages[static_cast<std::size_t>(i - 1)].h; }
-  int slot(int s, int j) const { return s == 0 ? nx_ + j : 6 + (s - 1) * n_ + j; }
+  /// Index of u_{i-s}(j) in z = [x; u]. The third history block du_{i-3} holds the joints only:
+  /// only a joint's jerk term reads u_{i-3} (a base velocity's jerk is its second difference).
+  int slot(int s, int j) const { return s == 0 ? nx_ + j : s == 3 ? 6 + 2 * n_ + (j - nb_) : 6 + (s - 1) * n_ + j; }
 
   lie::Vec6 error_of(int i, const lie::SE3& T, lie::Vec6* log_arg = nullptr) const {
     const HorizonStage& s = p_.stages[static_cast<std::size_t>(i)];
@@ -485,12 +488,19 @@ class Horizon {
     }
   }
 
-  /// Y = P A (P: nx columns over x'): column block xi -> P_xi' Axi, h_s -> P_{h_{s+1}'}, h_nh -> 0.
+  /// Y = P A (P: nx columns over x'): column block xi -> P_xi' Axi, h_s -> P_{h_{s+1}'}, h_nh -> 0
+  /// (with jerk, h_2's base part -> 0 too: h_3 holds the joints only).
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
     Y.leftCols<6>().noalias() = P.leftCols<6>() * st.Axi;
-    for (int k = 1; k < nh_; ++k) Y.middleCols(6 + (k - 1) * n_, n_) = P.middleCols(6 + k * n_, n_);
-    Y.rightCols(n_).setZero();
+    Y.middleCols(6, n_) = P.middleCols(6 + n_, n_);
+    if (nh_ == 3) {
+      Y.middleCols(6 + n_, nb_).setZero();
+      Y.middleCols(6 + n_ + nb_, n_ - nb_) = P.middleCols(6 + 2 * n_, n_ - nb_);
+      Y.rightCols(n_ - nb_).setZero();
+    } else {
+      Y.rightCols(n_).setZero();
+    }
   }
   /// Y = P B: P_xi' Bxi + P_h1'.
   void B_u(const MatX& P, const Stage& st, MatX& Y) const {
@@ -501,7 +511,8 @@ class Horizon {
   template <class Mat, class Out>
   void add_At(const Stage& st, const Mat& Y, Out& Z) const {
     Z.template topRows<6>().noalias() += st.Axi.transpose() * Y.template topRows<6>();
-    for (int k = 1; k < nh_; ++k) Z.middleRows(6 + (k - 1) * n_, n_) += Y.middleRows(6 + k * n_, n_);
+    Z.middleRows(6, n_) += Y.middleRows(6 + n_, n_);
+    if (nh_ == 3) Z.middleRows(6 + n_ + nb_, n_ - nb_) += Y.middleRows(6 + 2 * n_, n_ - nb_);
   }
   template <class Mat, class Out>
   void add_Bt(const Stage& st, const Mat& Y, Out& Z) const {
@@ -647,7 +658,8 @@ class Horizon {
       VecX xn(nx_);
       xn.head<6>() = st.Axi * x.head<6>() + st.Bxi * du;
       xn.segment(6, n_) = du;
-      for (int k = 1; k < nh_; ++k) xn.segment(6 + k * n_, n_) = x.segment(6 + (k - 1) * n_, n_);
+      xn.segment(6 + n_, n_) = x.segment(6, n_);
+      if (nh_ == 3) xn.segment(6 + 2 * n_, n_ - nb_) = x.segment(6 + n_ + nb_, n_ - nb_);
       x.swap(xn);
     }
   }
