@@ -26,9 +26,10 @@
 //    solver, and through the base integration; dropped for an iteration where they make a stage's
 //    reduced Hessian indefinite), solved by a Riccati recursion over the
 //    stages with state x_i = [xi_{i-1}; du_{i-1}; du_{i-2} (; du_{i-3} of the joints, with jerk:
-//    only a joint's jerk reads u_{i-3}, so nx = 6 + 3 n - nb, 30 on the holonomic robot)]: xi the base
-//    pose perturbation (right, body), propagated by xi_i = Ad(Exp(-V_i h_i)) xi_{i-1} + Jr(V_i h_i)
-//    h_i S du_i^base ([SOLA] Eq. (179)), the others the history the motion, jerk and acceleration
+//    only a joint's jerk reads u_{i-3})]: xi the base pose perturbation (right, body; planar,
+//    its 3 se(2) components, none with a fixed base: Horizon::kXi0), so nx = 3 + 3 n - nb = 27 on
+//    the holonomic robot with jerk (it was 6 + 3 n = 33), propagated by
+//    xi_i = Ad(Exp(-V_i h_i)) xi_{i-1} + Jr(V_i h_i) h_i S du_i^base ([SOLA] Eq. (179)), the others the history the motion, jerk and acceleration
 //    terms need. Cost O(M (nx^2 n + n^3)); a dense Newton over M n variables would be O(M^3 n^3).
 //    The step is globalised by an Armijo search along the projection arc of the augmented merit,
 //    with the greedy solver's per-variable trust radius.
@@ -64,8 +65,10 @@
 //    for that reason, and converge linearly, the rest with the second-order terms quadratically),
 //    a cap of 30 or 60 iterations (p99 down to 2-3 ms, but the start transients' RMSE up to
 //    1.2x). The remaining cost is also the Riccati recursion's state (6 + 3 n = 33 for the
-//    holonomic robot with jerk): ~70-80 us per Newton step at N = 10, seven times a whole greedy
-//    step.
+//    holonomic robot with jerk, now 27): ~70-80 us per Newton step at N = 10, seven times a whole
+//    greedy step (before the state was cut to 27: ~10 % less per step). Profile (manual timers,
+//    step_stats lookahead, N = 10, before that): backward() 62 % of the solver's time (11 % of it
+//    in passes that failed), linearize() 17 %, the line search 15 %, gradient() 4 %, forward() 2 %.
 
 #include "horizon_solver.hpp"
 
@@ -180,9 +183,10 @@ class Horizon {
         m_(*p.model),
         n_(p.n()),
         nb_(m_.num_base()),
+        nxi_(nb_ > 0 ? 3 : 0),
         M_(p.horizon()),
         nh_(p.lambda_j > 0.0 ? 3 : 2),
-        nx_(6 + 2 * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
+        nx_(nxi_ + 2 * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
         nz_(nx_ + n_),
         st_(static_cast<std::size_t>(M_)) {}
 
@@ -293,7 +297,13 @@ class Horizon {
   double hprev(int i) const { return i == 0 ? p_.h_prev : p_.stages[static_cast<std::size_t>(i - 1)].h; }
   /// Index of u_{i-s}(j) in z = [x; u]. The third history block du_{i-3} holds the joints only:
   /// only a joint's jerk term reads u_{i-3} (a base velocity's jerk is its second difference).
-  int slot(int s, int j) const { return s == 0 ? nx_ + j : s == 3 ? 6 + 2 * n_ + (j - nb_) : 6 + (s - 1) * n_ + j; }
+  int slot(int s, int j) const {
+    return s == 0 ? nx_ + j : s == 3 ? nxi_ + 2 * n_ + (j - nb_) : nxi_ + (s - 1) * n_ + j;
+  }
+  /// The planar blocks of the dynamics and of c's Jacobian in xi (see kXi0).
+  auto Axi_r(const Stage& st) const { return st.Axi.block(kXi0, kXi0, nxi_, nxi_); }
+  auto Bxi_r(const Stage& st) const { return st.Bxi.middleRows(kXi0, nxi_); }
+  auto Cx_r(const Stage& st) const { return st.Cx.middleCols(kXi0, nxi_); }
 
   lie::Vec6 error_of(int i, const lie::SE3& T, lie::Vec6* log_arg = nullptr) const {
     const HorizonStage& s = p_.stages[static_cast<std::size_t>(i)];
@@ -396,7 +406,8 @@ class Horizon {
       }
     }
     if (nb_ > 0) {
-      const lie::Vec6 lx = lambda_next.head<6>();
+      lie::Vec6 lx = lie::Vec6::Zero();
+      lx.segment(kXi0, nxi_) = lambda_next.head(nxi_);
       for (int a = 0; a < 6; ++a)
         for (int b = 0; b < nb_; ++b) st.Lc(a, 6 + b) += bracket(lx, st.Axi.col(a), st.Bxi.col(b));
     }
@@ -447,12 +458,13 @@ class Horizon {
       hc += p_.error_weight;
       // C = [Cx 0 Cu]: only the xi and u blocks of C^T C are non-zero.
       st.l.setZero(nz_);
-      st.l.head<6>().noalias() = Cx.transpose() * gt;
+      const auto Cxr = Cx.middleCols(kXi0, nxi_);
+      st.l.head(nxi_).noalias() = Cxr.transpose() * gt;
       st.l.tail(n_).noalias() = Cu.transpose() * gt;
       st.L.setZero(nz_, nz_);
-      st.L.topLeftCorner<6, 6>().noalias() = hc * (Cx.transpose() * Cx);
-      st.L.topRightCorner(6, n_).noalias() = hc * (Cx.transpose() * Cu);
-      st.L.bottomLeftCorner(n_, 6) = st.L.topRightCorner(6, n_).transpose();
+      st.L.topLeftCorner(nxi_, nxi_).noalias() = hc * (Cxr.transpose() * Cxr);
+      st.L.topRightCorner(nxi_, n_).noalias() = hc * (Cxr.transpose() * Cu);
+      st.L.bottomLeftCorner(n_, nxi_) = st.L.topRightCorner(nxi_, n_).transpose();
       st.L.bottomRightCorner(n_, n_).noalias() = hc * (Cu.transpose() * Cu);
       st.quadratic = quadratic;
       st.gc = gc;
@@ -492,11 +504,11 @@ class Horizon {
   /// (with jerk, h_2's base part -> 0 too: h_3 holds the joints only).
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
-    Y.leftCols<6>().noalias() = P.leftCols<6>() * st.Axi;
-    Y.middleCols(6, n_) = P.middleCols(6 + n_, n_);
+    Y.leftCols(nxi_).noalias() = P.leftCols(nxi_) * Axi_r(st);
+    Y.middleCols(nxi_, n_) = P.middleCols(nxi_ + n_, n_);
     if (nh_ == 3) {
-      Y.middleCols(6 + n_, nb_).setZero();
-      Y.middleCols(6 + n_ + nb_, n_ - nb_) = P.middleCols(6 + 2 * n_, n_ - nb_);
+      Y.middleCols(nxi_ + n_, nb_).setZero();
+      Y.middleCols(nxi_ + n_ + nb_, n_ - nb_) = P.middleCols(nxi_ + 2 * n_, n_ - nb_);
       Y.rightCols(n_ - nb_).setZero();
     } else {
       Y.rightCols(n_).setZero();
@@ -504,20 +516,20 @@ class Horizon {
   }
   /// Y = P B: P_xi' Bxi + P_h1'.
   void B_u(const MatX& P, const Stage& st, MatX& Y) const {
-    Y.noalias() = P.leftCols<6>() * st.Bxi;
-    Y += P.middleCols(6, n_);
+    Y.noalias() = P.leftCols(nxi_) * Bxi_r(st);
+    Y += P.middleCols(nxi_, n_);
   }
   /// Z += A^T Y, Z += B^T Y (Y over x' rows), without temporaries of Z's size.
   template <class Mat, class Out>
   void add_At(const Stage& st, const Mat& Y, Out& Z) const {
-    Z.template topRows<6>().noalias() += st.Axi.transpose() * Y.template topRows<6>();
-    Z.middleRows(6, n_) += Y.middleRows(6 + n_, n_);
-    if (nh_ == 3) Z.middleRows(6 + n_ + nb_, n_ - nb_) += Y.middleRows(6 + 2 * n_, n_ - nb_);
+    Z.topRows(nxi_).noalias() += Axi_r(st).transpose() * Y.topRows(nxi_);
+    Z.middleRows(nxi_, n_) += Y.middleRows(nxi_ + n_, n_);
+    if (nh_ == 3) Z.middleRows(nxi_ + n_ + nb_, n_ - nb_) += Y.middleRows(nxi_ + 2 * n_, n_ - nb_);
   }
   template <class Mat, class Out>
   void add_Bt(const Stage& st, const Mat& Y, Out& Z) const {
-    Z += Y.middleRows(6, n_);
-    Z.noalias() += st.Bxi.transpose() * Y.template topRows<6>();
+    Z += Y.middleRows(nxi_, n_);
+    Z.noalias() += Bxi_r(st).transpose() * Y.topRows(nxi_);
   }
 
   /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
@@ -563,8 +575,8 @@ class Horizon {
       Quu = st.L.bottomRightCorner(n_, n_);
       add_Bt(st, PB_, Quu);
       if (curvature) {
-        Qxx.topLeftCorner<6, 6>() += st.Lc.topLeftCorner<6, 6>();
-        Qux.leftCols<6>() += st.Lc.bottomLeftCorner(n_, 6);
+        Qxx.topLeftCorner(nxi_, nxi_) += st.Lc.block(kXi0, kXi0, nxi_, nxi_);
+        Qux.leftCols(nxi_) += st.Lc.block(6, kXi0, n_, nxi_);
         Quu += st.Lc.bottomRightCorner(n_, n_);
       }
       Quu.diagonal().array() += reg;
@@ -653,13 +665,14 @@ class Horizon {
       Stage& st = st_[static_cast<std::size_t>(i)];
       const VecX du = st.k + st.K * x;
       D[static_cast<std::size_t>(i)] = du;
-      st.dc.noalias() = st.Cx * x.head<6>();
+      st.dc.noalias() = Cx_r(st) * x.head(nxi_);
       st.dc.noalias() += st.Cu * du;
       VecX xn(nx_);
-      xn.head<6>() = st.Axi * x.head<6>() + st.Bxi * du;
-      xn.segment(6, n_) = du;
-      xn.segment(6 + n_, n_) = x.segment(6, n_);
-      if (nh_ == 3) xn.segment(6 + 2 * n_, n_ - nb_) = x.segment(6 + n_ + nb_, n_ - nb_);
+      xn.head(nxi_).noalias() = Axi_r(st) * x.head(nxi_);
+      xn.head(nxi_).noalias() += Bxi_r(st) * du;
+      xn.segment(nxi_, n_) = du;
+      xn.segment(nxi_ + n_, n_) = x.segment(nxi_, n_);
+      if (nh_ == 3) xn.segment(nxi_ + 2 * n_, n_ - nb_) = x.segment(nxi_ + n_ + nb_, n_ - nb_);
       x.swap(xn);
     }
   }
@@ -795,7 +808,12 @@ class Horizon {
 
   const HorizonProblem& p_;
   const model::RobotModel& m_;
-  const int n_, nb_, M_, nh_, nx_, nz_;
+  /// The base pose perturbation xi lives in se(2): the base twists of all three kinds are planar
+  /// (kinematics.cpp base_twist: [omega_z, v_x, v_y] = components kXi0.. of a twist), and
+  /// Ad(Exp(-V h)) and Jr(V h) of a planar V keep that subspace, so from xi_{-1} = 0 every xi_i
+  /// has only these nxi_ = 3 components (0 with a fixed base).
+  static constexpr int kXi0 = 2;
+  const int n_, nb_, nxi_, M_, nh_, nx_, nz_;
   std::vector<Stage> st_;
   MatX PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_, R_;
   VecX pv_, qx_, qu_, v_;
