@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <vector>
 
 #include "horizon_solver.hpp"  // private (core/src): the horizon problem and its solver
@@ -299,9 +300,19 @@ class DenseReference {
 using testing::bent_start;
 using testing::jump_path;
 
+/// The UR5e of husky_ur5e_limits on a fixed base (no builtin model has one): the horizon solver's
+/// Riccati state then has no base pose block.
+std::shared_ptr<const model::RobotModel> fixed_ur5e() {
+  model::RobotModel m = *model::builtin_model("husky_ur5e_limits");
+  m.name = "fixed_ur5e_limits";
+  m.base_kind = model::BaseKind::kFixed;
+  m.variables.erase(m.variables.begin(), m.variables.begin() + 2);
+  return *model::make_shared_model(m);
+}
+
 TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
-  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
-    const auto m = builtin(robot);
+  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits", "fixed"}) {
+    const auto m = robot == std::string_view("fixed") ? fixed_ur5e() : builtin(robot);
     const optim::State start = bent_start(*m);
     const int nb = m->num_base();
     // Goals: the forward kinematics of a slow smooth motion (within every bound): reachable.
@@ -322,7 +333,10 @@ TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
       const auto dense = ref.solve(std::vector<VecN>(static_cast<std::size_t>(M), start.u));
       EXPECT_EQ(sol.status, optim::StepStatus::kConverged) << robot << " M " << M;
       EXPECT_LE(ref.violation(sol.u), 1e-12) << robot << " M " << M;
-      EXPECT_NEAR(optim::detail::horizon_objective(p, sol.u), ref.exact(dense), 1e-8) << robot << " M " << M;
+      // Fixed base, M = 4: the objectives differ by 1.25e-8 (of 1.9e-4), the same with the solver
+      // before its state lost the base pose block; the plans agree to 1e-5 below.
+      const double objective_tol = nb == 0 ? 5e-8 : 1e-8;
+      EXPECT_NEAR(optim::detail::horizon_objective(p, sol.u), ref.exact(dense), objective_tol) << robot << " M " << M;
       for (int i = 0; i < M; ++i)
         EXPECT_TRUE(testing::matrix_near(sol.u[static_cast<std::size_t>(i)], dense[static_cast<std::size_t>(i)], 1e-5))
             << robot << " M " << M << " stage " << i;
