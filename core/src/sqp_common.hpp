@@ -22,6 +22,9 @@ inline constexpr double kTrustRadius = 0.2;
 /// Below this step length a step is taken without line search: the merit's change is then below
 /// its own rounding error, and convergence is quadratic, so the next step would be ~step^2.
 inline constexpr double kNewtonRegion = 1e-7;
+/// Smallest eigenvalue, as a fraction of min(hdiag), that projected_newton_direction's
+/// `shift_free` leaves a free block's Hessian with.
+inline constexpr double kShiftFloor = 1e-2;
 
 class SqpSolverBase {
  protected:
@@ -136,7 +139,12 @@ class SqpSolverBase {
   /// along variables held at a bound by their gradient (Bertsekas' projected Newton), a Newton
   /// step on the others. H must be positive definite, or, with `shift_free`, merely symmetric:
   /// then the free variables' block alone is shifted by the least multiple of I that makes its
-  /// smallest eigenvalue min(hdiag), so a negative curvature along a held variable costs nothing.
+  /// smallest eigenvalue 1e-2 min(hdiag) (kShiftFloor), so a negative curvature along a held
+  /// variable costs nothing. A block that is already positive definite above that floor is left
+  /// exact: with the floor at min(hdiag) itself, a free block whose smallest eigenvalue was 0.0146
+  /// against a floor of 0.0909 (the holonomic vertical helix at dt 0.2, step 2) had its Newton
+  /// step shortened by 0.0146 / 0.0909 along that direction, and the iteration converged
+  /// linearly at 1 - 0.16 = 0.84 per iteration (51 iterations; now 25).
   void projected_newton_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d,
                                   bool shift_free = false) const {
     int idx[model::kMaxVariables];
@@ -156,7 +164,7 @@ class SqpSolverBase {
       for (int b = 0; b < nf; ++b) Hf(a, b) = H(idx[a], idx[b]);
     }
     if (shift_free) {
-      const double floor = std::max(p_.hdiag.minCoeff(), 1e-8);
+      const double floor = std::max(kShiftFloor * p_.hdiag.minCoeff(), 1e-8);
       const double lmin = Eigen::SelfAdjointEigenSolver<MatN>(Hf, Eigen::EigenvaluesOnly).eigenvalues()(0);
       if (lmin < floor) Hf.diagonal().array() += floor - lmin;
     }
