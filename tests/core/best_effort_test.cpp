@@ -6,15 +6,20 @@
 // deterministic, robots without acceleration limits never leave their bounds, and the
 // generator's paths are reachable by construction. Convergence rates and the distributions of
 // iterations and time are printed by tests/bench/core/step_stats (`step_stats random [--sl2qp]`),
-// not asserted here: today about 78 % of the steps after the first second converge with either
-// solver, against the issue's 99.9 % (greedy steps lose reachable paths: a different IK branch
-// after the start transient, a differential-drive base that turned away). By the reasons the
-// steps carry (step_stats random, 60 cases): of 1719 such steps, 1552 end with a bound of their
-// box active, most often a joint's position bound, and 167 with none: runs of best-effort steps
-// where the exact penalty with lambda_e = 25 prefers a residual of a few cm (with lambda_e = 250
-// those drop to 54 while the converged share stays at 78 %); 4 are isolated misses between two
-// converged steps. Since the default solver's penalty Newton step uses a finite-difference
-// Hessian, none of the 60 cases stops at max_iterations, but this test's cases still have one.
+// not asserted here: today 88.4 % of the steps after the first second converge with the default
+// solver (87.3 % after 3 s), against the issue's 99.9 % (step_stats random, 60 cases, 8100 steps
+// after 1 s). Of its 941 misses 841 end with a bound of their box active, most often a joint's
+// position bound, and 100 with none (best-effort runs where the exact penalty with lambda_e = 25
+// prefers a residual of a few cm). They are not the random start's: started exactly at the
+// generating trajectory's first posture and base pose, 88.1 % converge. 861 of the 941 misses
+// are on mobile bases: the greedy plan resolves
+// the redundancy (base + arm, or 7 joints) by its own motion and posture terms, not as the
+// generating trajectory does, and its posture later meets a joint limit that the generator's
+// never reaches (the misses do not fall after 3 s). Lookahead 10 gives 91.3 %. Until 2026-12-18 a
+// fixed base also started up to 10 cm from the base pose its path was made from, so its paths
+// were not reachable (78.8 % overall; the fixed-base cases' steps after 1 s 68.2 % -> 97.0 %).
+// Since the default solver's penalty Newton step uses a finite-difference Hessian, none of the
+// 60 cases stops at max_iterations.
 
 #include <gtest/gtest.h>
 
@@ -72,6 +77,14 @@ TEST(RandomRobots, PathsAreReachableByConstruction) {
     ASSERT_EQ(c.trajectory.size(), c.path.size()) << c.description;
     EXPECT_TRUE(m.base_kind == model::BaseKind::kFixed || nb > 0) << c.description;
     lie::SE3 base = c.trajectory_base_start;
+    // A fixed base cannot move: it starts where its path was made, so the first goal is
+    // reachable from the start state itself.
+    if (m.base_kind == model::BaseKind::kFixed) {
+      ASSERT_FALSE(c.trajectory.empty()) << c.description;
+      EXPECT_TRUE(slithers::testing::se3_near(kinematics::step_fk(m, c.start.world_T_base, c.trajectory[0], c.dt),
+                                              c.path[0].pose, 1e-12))
+          << c.description;
+    }
     for (std::size_t k = 0; k < c.path.size(); ++k) {
       const Eigen::VectorXd& u = c.trajectory[k];
       ASSERT_EQ(u.size(), n);
@@ -153,7 +166,7 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
 
 // The twelve paper runs (PAPER.md: both robots, three paths, dt 0.1 and 0.2) with the default
 // solver: no step stops at the iteration cap (before issue 13's solver changes two did, and the
-// start transient took up to 200 iterations; today at most 51), and every step that does not
+// start transient took up to 200 iterations; today at most 45), and every step that does not
 // converge (the start transient) ends with a bound of its box active, which says why.
 TEST(PaperRuns, BestEffortStepsStayBelowTheCapAndCarryTheirBounds) {
   for (const auto& run : testing::paper_runs()) {

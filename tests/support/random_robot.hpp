@@ -9,7 +9,8 @@
 // trajectories that stay within half of every bound, integrated exactly as the planner does
 // (world_T_base(k) = world_T_base(k-1) Exp(sum_j S_j u_j dt); kinematics::step_fk), so each goal
 // is reachable within its step's box by construction. The start state is a random posture near
-// the trajectory's first one, at rest.
+// the trajectory's first one, at rest; a mobile base starts up to 10 cm from the trajectory's
+// first base pose, a fixed one at it.
 
 #include <Eigen/Geometry>
 
@@ -180,12 +181,16 @@ inline RandomCase random_case(unsigned seed, model::BaseKind base, int joints, d
     c.trajectory.push_back(u);
     world_T_base = kinematics::advance_base(rm, world_T_base, u.head(nb), dt);
   }
-  // Start: the base pose before the first step, offset by up to 10 cm; joints a random posture
-  // near the trajectory's first one (up to 0.3 rad / 3 cm away, inside the bounds); at rest.
+  // Start: the base pose before the first step, offset by up to 10 cm and 0.1 rad for a mobile
+  // base; a fixed base cannot move, so its path is reachable only from the base pose it was made
+  // from (with the offset, 16 of the 20 fixed-base cases of step_stats random had steps after
+  // the first second that did not converge; without it 7). Joints: a random posture near the
+  // trajectory's first one (up to 0.3 rad / 3 cm away, inside the bounds); at rest. The offset
+  // is drawn for every kind, so the joints' draws are the same.
   const Eigen::VectorXd u0 = traj(0.0);
-  c.start.world_T_base =
-      world_T_base0 * lie::SE3(Eigen::AngleAxisd(0.2 * (u01(rng) - 0.5), lie::Vec3::UnitZ()).toRotationMatrix(),
-                               lie::Vec3(0.2 * (u01(rng) - 0.5), 0.2 * (u01(rng) - 0.5), 0.0));
+  const lie::SE3 base_offset(Eigen::AngleAxisd(0.2 * (u01(rng) - 0.5), lie::Vec3::UnitZ()).toRotationMatrix(),
+                             lie::Vec3(0.2 * (u01(rng) - 0.5), 0.2 * (u01(rng) - 0.5), 0.0));
+  c.start.world_T_base = base == model::BaseKind::kFixed ? world_T_base0 : world_T_base0 * base_offset;
   c.start.u = Eigen::VectorXd::Zero(n);
   for (int i = nb; i < n; ++i) {
     const auto& v = rm.variables[static_cast<std::size_t>(i)];
