@@ -5,9 +5,11 @@
 //                                            step time, iterations, statuses, whole-path RMSE,
 //                                            steady (t >= 2 s) largest error, bound violations
 //   step_stats random [--cases N]             random screw-model robots on reachable paths (the
-//                                            generator of tests/core/best_effort_test.cpp):
-//                                            iterations and time distribution, convergence
-//                                            after the first second
+//                     [--lookahead N]         generator of tests/core/best_effort_test.cpp), by
+//                                            default greedy (lookahead 1): iterations and time
+//                                            distribution, convergence after the first second
+//                                            and after 3 s, and the cases whose every step
+//                                            converges after each
 //
 //   step_stats lookahead [--lookahead N]     greedy against lookahead N (default 10), in the same
 //                                            run: the twelve paper runs and the jump path
@@ -130,10 +132,12 @@ int run_paper(int repeat, bool dump) {
   return 0;
 }
 
-int run_random(int cases, int repeat, bool verbose) {
+int run_random(int cases, int repeat, bool verbose, int lookahead) {
   Histogram hist_all, hist_late;
   std::vector<double> times;
   std::size_t late = 0, late_converged = 0, maxit = 0, late_unexplained = 0;
+  std::size_t later = 0, later_converged = 0;   // t >= 3 s
+  int cases_all_late = 0, cases_all_later = 0;  // cases with every step after 1 s / 3 s converged
   std::map<std::string, std::size_t> late_reasons;  // non-converged steps after 1 s, by status and bound kinds
   double worst_late = 0.0;
   std::string worst_case;
@@ -148,6 +152,7 @@ int run_random(int cases, int repeat, bool verbose) {
     opt.dt = c.dt;
     opt.posture = c.posture;
     opt.exact_penalty_subproblem = g_sl2qp;
+    opt.lookahead = lookahead;
     const auto steps = plan_min_time(c.model, c.path, opt, c.start, repeat);
     if (verbose) {
       int conv = 0, total = 0, itmax = 0;
@@ -162,6 +167,18 @@ int run_random(int cases, int repeat, bool verbose) {
       fmt::print("  {}: t >= 1 s converged {}/{}, largest error {:.2e}, most iterations {}\n", c.description, conv,
                  total, err, itmax);
     }
+    bool all_late = true, all_later = true;
+    for (const auto& s : steps) {
+      const bool conv = s.status == optim::StepStatus::kConverged;
+      if (s.t >= 1.0) all_late = all_late && conv;
+      if (s.t >= 3.0) {
+        ++later;
+        later_converged += conv ? 1u : 0u;
+        all_later = all_later && conv;
+      }
+    }
+    cases_all_late += all_late ? 1 : 0;
+    cases_all_later += all_later ? 1 : 0;
     for (const auto& s : steps) {
       times.push_back(s.solve_time_us);
       hist_all.add(s.iterations);
@@ -205,6 +222,10 @@ int run_random(int cases, int repeat, bool verbose) {
   fmt::print("t >= 1 s: {} of {} converged ({:.3f} %); largest error {:.3e} at {}\n", late_converged, late,
              100.0 * static_cast<double>(late_converged) / static_cast<double>(std::max<std::size_t>(late, 1)),
              worst_late, worst_case);
+  fmt::print("t >= 3 s: {} of {} converged ({:.3f} %)\n", later_converged, later,
+             100.0 * static_cast<double>(later_converged) / static_cast<double>(std::max<std::size_t>(later, 1)));
+  fmt::print("cases with every step converged: after 1 s {} of {}, after 3 s {} of {}\n", cases_all_late, cases,
+             cases_all_later, cases);
   return 0;
 }
 
@@ -283,6 +304,7 @@ int run_lookahead(int lookahead, int repeat) {
 int main(int argc, char** argv) {
   const std::string_view mode = argc > 1 ? argv[1] : "paper";
   int repeat = 1, cases = 60, lookahead = 10;
+  bool lookahead_given = false;
   bool dump = false;
   for (int i = 2; i < argc; ++i) {
     const std::string_view a = argv[i];
@@ -292,6 +314,7 @@ int main(int argc, char** argv) {
       cases = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--lookahead" && i + 1 < argc) {
       lookahead = std::max(1, std::atoi(argv[++i]));
+      lookahead_given = true;
     } else if (a == "--sl2qp") {
       g_sl2qp = true;
     } else if (a == "--dump") {
@@ -302,7 +325,7 @@ int main(int argc, char** argv) {
     }
   }
   if (mode == "paper") return run_paper(repeat, dump);
-  if (mode == "random") return run_random(cases, repeat, dump);
+  if (mode == "random") return run_random(cases, repeat, dump, lookahead_given ? lookahead : 1);
   if (mode == "lookahead") return run_lookahead(lookahead, repeat);
   fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
   return 2;
