@@ -79,9 +79,10 @@ class Solver : SqpSolverBase {
       const double len = d.lpNorm<Eigen::Infinity>();
       // Penalty regime: stationary once the Newton decrease (-slope = g^T H^-1 g on the free
       // variables, twice the model's predicted decrease) is below 1e-8 of phi. The tail of a
-      // best-effort step can still be linear (rate ~0.84 per iteration on the holonomic vertical
+      // best-effort step could still be linear (rate ~0.84 per iteration on the holonomic vertical
       // helix at dt 0.2) and changes phi by less than that: 77 -> 51 iterations there, with the
-      // RMSE of all twelve paper runs the same to 5 digits.
+      // RMSE of all twelve paper runs the same to 5 digits. That rate was the shift of the
+      // finite-difference Hessian (projected_newton_direction's kShiftFloor): without it, 25.
       const bool stationary = !sqp && -slope <= kStationarySlope * (1.0 + p_.f(u) + cn);
       if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0) || stationary) {
         out.status = StepStatus::kBestEffort;  // stationary for phi with c != 0
