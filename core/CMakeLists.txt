@@ -23,6 +23,7 @@ add_library(slithers_core
   src/path_csv.cpp
   src/planner.cpp
   src/result.cpp
+  src/singularity.cpp
   src/sl2qp_solver.cpp
   src/step.cpp
   src/trajectory_csv.cpp

@@ -353,6 +353,7 @@ class Horizon {
       const auto over = (u - p_.soft_upper).cwiseMax(0.0).array() + (p_.soft_lower - u).cwiseMax(0.0).array();
       v += 0.5 * p_.kappa * over.square().sum();
     }
+    if (p_.singularity.active()) v += p_.singularity.cost(m_, U[static_cast<std::size_t>(i)]);
     return v;
   }
 
@@ -476,6 +477,14 @@ class Horizon {
             st.L(nx_ + j, nx_ + j) += p_.kappa;
           }
         }
+      }
+      if (p_.singularity.active()) {
+        // The singularity margin on the stage's joints: gradient and Gauss-Newton Hessian R R^T.
+        VecN g = VecN::Zero(n_);
+        GaussNewtonFactor r;
+        p_.singularity.cost(m_, u, &st.kin.J_body, &g, &r);
+        st.l.segment(nx_, n_) += g;
+        if (r.size() > 0) st.L.block(nx_, nx_, n_, n_).noalias() += r * r.transpose();
       }
       // Dynamics: xi_i = Ad(Exp(-V h)) xi_{i-1} + Ad(base_T_ee) J_b^base du^base; the history shifts.
       st.Axi = (base.inverse() * st.kin.world_T_base).inverse().adjoint();

@@ -33,8 +33,8 @@ struct HorizonStage {
 ///   min_U  sum_i  f_i(u_i, u_{i-1}, u_{i-2}, u_{i-3}) + || W e_i || + 1/2 mu || W e_i ||^2
 ///   s.t.   u_i in box_i(u_{i-1}, u_{i-2})                 (step_box, chained through the stages)
 ///
-/// f_i: the greedy step's motion w_m (u_i - u_{i-1})^2, posture w_p (u_i - posture)^2, jerk and
-/// headroom terms (planner.hpp) with u_{i-1}, ... the earlier stages (before stage 0: the history
+/// f_i: the greedy step's motion w_m (u_i - u_{i-1})^2, posture w_p (u_i - posture)^2, jerk,
+/// headroom and singularity-margin terms (planner.hpp) with u_{i-1}, ... the earlier stages (before stage 0: the history
 /// u1, u2, u3). base_{i-1}: the base pose after stage i-1, integrated from world_T_base through
 /// the base velocities of stages 0..i-1. With M = 1 this is exactly the greedy step's problem.
 struct HorizonProblem {
@@ -48,6 +48,7 @@ struct HorizonProblem {
   double lambda_j = 0.0;
   VecN soft_lower, soft_upper;            ///< headroom interval (kappa > 0 only)
   double kappa = 0.0;
+  SingularityMargin singularity;          ///< on each stage's joints (singularity.hpp)
   /// mu of the squared error term 1/2 mu ||W e_i||^2 added to each stage's exact penalty.
   double error_weight = 0.0;
   std::vector<HorizonStage> stages;

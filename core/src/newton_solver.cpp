@@ -50,13 +50,15 @@ class Solver : SqpSolverBase {
     for (int it = 0; it < p_.max_iterations; ++it) {
       out.iterations = it + 1;
       if (finished_at(u, out)) break;
-      const VecN g = p_.grad_f(u);
+      GaussNewtonFactor gn;  // the singularity margin's Gauss-Newton factor: f's Hessian is diag(hf) + gn gn^T
+      const VecN g = p_.grad_f(u, &kin_.J_body, &gn);
       const VecN hf = p_.hess_f(u);
       const double cn = c_.norm();
       VecN d;
       double slope;  // directional derivative of phi along d
       MatN H = MatN::Zero(n_, n_);
       H.diagonal() = hf;
+      if (gn.size() > 0) H.noalias() += gn * gn.transpose();
       add_constraint_curvature(y, H);
       const double gamma = augment(H);
       lie::Vec6 y_qp;
@@ -73,7 +75,7 @@ class Solver : SqpSolverBase {
         slope = g.dot(d) - cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
-        penalty_direction(u, g, hf, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations);
+        penalty_direction(u, g, hf, gn, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations);
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
@@ -150,7 +152,7 @@ class Solver : SqpSolverBase {
     return active_set_direction(u, g, H, d, y, solve, [](const lie::Vec6&) { return false; });
   }
 
-  /// Projected Newton step on f + ||c|| (c != 0). Its Hessian is H_f + Jc^T (I - c^ c^T) Jc /
+  /// Projected Newton step on f + ||c|| (c != 0). Its Hessian is H_f (diag(hf) + gn gn^T) + Jc^T (I - c^ c^T) Jc /
   /// ||c|| + sum_i c^_i d2c_i; the last term is add_constraint_curvature()'s, which is exact only
   /// near e = 0 (it leaves out the derivative of Jr^-1(e) and the base's own second-order term).
   /// Far from it, in a start transient with a pose error of 0.2-1 m, that model made the
@@ -164,7 +166,8 @@ class Solver : SqpSolverBase {
   /// (projected_newton_direction): a shift of the whole H by the 4x-growing tau of
   /// make_positive_definite left it converging linearly (65 steps at the cap on the random
   /// robots).
-  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, double cn, VecN& d, bool exact) {
+  void penalty_direction(const VecN& u, const VecN& g0, const VecN& hf, const GaussNewtonFactor& gn, double cn, VecN& d,
+                         bool exact) {
     const lie::Vec6 chat = c_ / cn;
     VecN g = g0;
     g.noalias() += Jc_.transpose() * chat;
@@ -189,6 +192,7 @@ class Solver : SqpSolverBase {
       const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
       H.noalias() = (Jc_.transpose() * P) / cn;
       H.diagonal() += hf;
+      if (gn.size() > 0) H.noalias() += gn * gn.transpose();
       add_constraint_curvature(chat, H);
     }
     if (!exact) make_positive_definite(H, p_.hdiag);

@@ -35,7 +35,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   const lie::Vec6 c = p.weights.asDiagonal() * e;
   const double s = std::sqrt(c.squaredNorm() + kSmoothing * kSmoothing);
   if (grad != nullptr) {
-    VecN g = p.grad_f(u);
+    VecN g = p.grad_f(u, &ctx->kin.J_body);
     g.noalias() += (p.weights.asDiagonal() * J).transpose() * (c / s);
     Eigen::Map<Eigen::VectorXd>(grad, static_cast<Eigen::Index>(n)) = g;
   }

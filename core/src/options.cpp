@@ -121,6 +121,10 @@ Result<ResolvedOptions> resolve(const PlannerOptions& in, const model::RobotMode
     o.headroom_weight = model.base_kind == model::BaseKind::kHolonomic ? kDefaultHolonomicHeadroomWeight : 0.0;
   if (!std::isfinite(o.lambda_j) || o.lambda_j < 0.0)
     return invalid_field("lambda_j", fmt::format("must be finite and >= 0, got {}", o.lambda_j));
+  if (!std::isfinite(o.singularity_weight) || o.singularity_weight < 0.0)
+    return invalid_field("singularity_weight", fmt::format("must be finite and >= 0, got {}", o.singularity_weight));
+  if (!std::isfinite(o.singularity_margin) || o.singularity_margin < 0.0)
+    return invalid_field("singularity_margin", fmt::format("must be finite and >= 0, got {}", o.singularity_margin));
   if (!std::isfinite(o.tolerance) || o.tolerance < 1e-15 || o.tolerance > 1.0)
     return invalid_field("tolerance", fmt::format("must be in [1e-15, 1], got {}", o.tolerance));
   if (o.max_iterations < 1 || o.max_iterations > 100000)

@@ -74,6 +74,7 @@ struct StepPlanner::Impl {
     hp.posture = options.posture;
     hp.lambda_j = options.lambda_j;
     hp.kappa = problem.kappa;
+    hp.singularity = problem.singularity;
     hp.soft_lower = problem.soft_lower;
     hp.soft_upper = problem.soft_upper;
     hp.tolerance = options.tolerance;
@@ -269,6 +270,9 @@ StepPlanner StepPlanner::from_checked(std::shared_ptr<const model::RobotModel> m
   impl->problem.weights = impl->options.lambda_e;
   impl->problem.tolerance = impl->options.tolerance;
   impl->problem.max_iterations = impl->options.max_iterations;
+  impl->problem.singularity.weight = impl->options.singularity_weight;
+  impl->problem.singularity.margin = impl->options.singularity_margin;
+  impl->problem.singularity.inv_length = 1.0 / detail::arm_length_scale(*impl->model);
   return StepPlanner(std::move(impl));
 }
 

@@ -8,6 +8,7 @@
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/optim/options.hpp"
 #include "slithers/core/optim/step.hpp"
+#include "singularity.hpp"
 
 namespace slithers::optim::detail {
 
@@ -20,8 +21,11 @@ inline double bound_slack(double bound) { return kBoundTolerance * (1.0 + std::a
 using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
 
 /// One step's problem:  min_u  f(u) + || c(u) ||   s.t.  lower <= u <= upper,
-///   f(u) = 1/2 sum_j hdiag_j (u_j - ref_j)^2   (motion + posture + jerk, all separable),
+///   f(u) = 1/2 sum_j hdiag_j (u_j - ref_j)^2   (motion + posture + jerk, all separable)
+///          + sum_k 1/2 w max(0, s0 - sigma_k(q))^2  (singularity margin, singularity.hpp; not separable),
 ///   c(u) = W e(u)                              (weighted 6-vector pose error).
+/// hess_f() is the separable part's (diagonal) Hessian; the margin's Gauss-Newton Hessian
+/// (R R^T) comes from grad_f()'s `gn` and is added by the solver to the full matrix it builds.
 struct StepProblem {
   const model::RobotModel* model = nullptr;
   lie::SE3 world_T_base_prev;
@@ -37,6 +41,7 @@ struct StepProblem {
   /// holonomic base so that both axes share the speed) before it hits its hard bound.
   VecN soft_lower, soft_upper;
   double kappa = 0.0;
+  SingularityMargin singularity;
   VecN lower, upper;      ///< this step's box
   double tolerance = 1e-9;
   int max_iterations = 200;
@@ -49,11 +54,18 @@ struct StepProblem {
       const auto over = (u - soft_upper).cwiseMax(0.0).array() + (soft_lower - u).cwiseMax(0.0).array();
       v += 0.5 * kappa * over.square().sum();
     }
-    return v;
+    return v + singularity.cost(*model, u);
   }
-  VecN grad_f(const VecN& u) const {
+  /// f's gradient; `J_body`: the step's body Jacobian at u if at hand (saves the margin's own);
+  /// `gn`: receives the margin's Gauss-Newton factor (size 0 where it is inactive).
+  VecN grad_f(const VecN& u, const Mat6N* J_body = nullptr, GaussNewtonFactor* gn = nullptr) const {
     VecN g = hdiag.cwiseProduct(u - ref);
     if (kappa > 0.0) g += kappa * ((u - soft_upper).cwiseMax(0.0) - (soft_lower - u).cwiseMax(0.0));
+    if (singularity.active()) {
+      singularity.cost(*model, u, J_body, &g, gn);
+    } else if (gn != nullptr) {
+      gn->resize(0, 0);
+    }
     return g;
   }
   VecN hess_f(const VecN& u) const {

@@ -67,13 +67,15 @@ class Solver : SqpSolverBase {
     for (int it = 0; it < p_.max_iterations; ++it) {
       out.iterations = it + 1;
       if (finished_at(u, out)) break;
-      const VecN g = p_.grad_f(u);
+      GaussNewtonFactor gn;  // the singularity margin's Gauss-Newton factor: f's Hessian is diag(hf) + gn gn^T
+      const VecN g = p_.grad_f(u, &kin_.J_body, &gn);
       const VecN hf = p_.hess_f(u);
       const double cn = c_.norm();
       const bool far = best_effort && e_.lpNorm<Eigen::Infinity>() > kExactCurvatureError;
       // Lagrangian Hessian at the current multiplier estimate.
       MatN H0 = MatN::Zero(n_, n_);
       H0.diagonal() = hf;
+      if (gn.size() > 0) H0.noalias() += gn * gn.transpose();
       if (far) {
         add_constraint_curvature_fd(u, y, H0);
       } else {

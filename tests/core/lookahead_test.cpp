@@ -51,6 +51,9 @@ HorizonProblem make_problem(const std::shared_ptr<const model::RobotModel>& m, c
   p.posture = o.posture;
   p.lambda_j = o.lambda_j;
   p.kappa = 0.0;
+  p.singularity.weight = o.singularity_weight;  // the greedy step's singularity margin
+  p.singularity.margin = o.singularity_margin;
+  p.singularity.inv_length = 1.0 / optim::detail::arm_length_scale(*m);
   p.soft_lower = VecN::Constant(m->num_variables(), -model::kInf);
   p.soft_upper = VecN::Constant(m->num_variables(), model::kInf);
   for (const auto& g : goals) {

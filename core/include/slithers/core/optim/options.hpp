@@ -64,6 +64,22 @@ struct PlannerOptions {
   /// (by turning), so the default (-1) is 3.0 there and 0 (off) for the other kinds.
   double headroom = 0.7;
   double headroom_weight = -1.0;
+  /// Singularity margin (planner.hpp "Objective"): sum_k 1/2 singularity_weight max(0, s0 -
+  /// sigma_k(q))^2 with s0 = singularity_margin and sigma_k the singular values of the arm's body
+  /// Jacobian with its linear rows divided by the arm's length (dimensionless; the base does not
+  /// enter); near a singularity only the smallest, s(q), is below s0.
+  /// Zero (plans unchanged) wherever s >= s0; below it, it moves the arm away from the singular
+  /// configuration where the redundancy allows. 0 for either turns it off. Off by default for
+  /// now (issue 13 asks for on; not reached). Measured on the twelve paper runs (the UR5e's zero
+  /// posture is at its elbow singularity; the holonomic sine's plan sits exactly on wrist_2 = 0,
+  /// where the tracking null space does not change s at first order, so a hinge leaves it only
+  /// through its negative curvature ~ w s0): w = 100 or 300 stays on it; w = 1000, s0 = 0.1
+  /// keeps every run >= 0.13 rad from the wrist singularity after 2 s, all steps converged, but
+  /// raises the steady joint jerk of the differential-drive horizontal helix at dt 0.2 to 61
+  /// rad/s^3 (target 5) and start-transient steps to the 200-iteration cap; no (w, s0) of 12
+  /// tried met both (tests/core/singularity_test.cpp).
+  double singularity_weight = 0.0;
+  double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
   Algorithm algorithm = Algorithm::kNewton;
   /// Pose error at which a step counts as converged (rad and m, max norm of e).

@@ -9,7 +9,19 @@
 ///        + 1/2 || w_p (.) (u - u_home) ||^2                 (posture: what the reference code does)
 ///        + 1/2 lambda_j^2 || jerk(u) ||^2                   (backward differences over the history)
 ///        + 1/2 kappa || excess of the linear base velocities over headroom * bound ||^2
+///        + sum_k 1/2 w_s max(0, s0 - sigma_k(q))^2         (singularity margin; default off)
 ///   s.t.  per-step box bounds (position, velocity, acceleration; see "Per-step box" below).
+///
+/// Singularity margin (PlannerOptions::singularity_weight w_s, singularity_margin s0): sigma_k
+/// are the min(6, nj) singular values of the arm's body Jacobian (6 x nj, joints only: the base
+/// does not make the arm singular) with its linear rows divided by the arm's length L (the
+/// largest distance of the home end-effector position from a revolute axis at home), so
+/// dimensionless; the smallest, s(q), is zero exactly at a singular configuration of the arm
+/// (the sum over all of them keeps the term C^1 where two cross). The term is zero wherever s >= s0,
+/// so plans away from singularities are unchanged; near one it moves the arm away where the
+/// redundancy allows. Its gradient comes from the screw model (d b_j / d q_i = [b_j, b_i] for
+/// the body columns, i > j), its Hessian is the Gauss-Newton sum_k w_s grad sigma_k grad
+/// sigma_k^T over the active ones. It is C^1 in u (a hinge), except at sigma_k = 0.
 ///
 /// e(u) is the 6-vector pose error [rotation; translation] of the reached pose world_T_ee(u)
 /// (kinematics.hpp) against the goal, in one of the ErrorModel forms; W_e = diag(lambda_e).

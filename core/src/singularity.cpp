@@ -1,0 +1,99 @@
+#include "singularity.hpp"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+
+namespace slithers::optim::detail {
+
+double arm_length_scale(const model::RobotModel& model) {
+  const lie::Vec3 p = model.home.translation();
+  double L = 0.0;
+  for (const auto& joint : model.joints) {
+    if (joint.type != model::JointType::kRevolute) continue;
+    const lie::Vec3 w = joint.screw.head<3>();
+    const lie::Vec3 q = w.cross(joint.screw.tail<3>());  // the axis point nearest the origin
+    L = std::max(L, (p - q).cross(w).norm());
+  }
+  // Below 1 mm the arm has no length to speak of: the linear rows are left in metres.
+  return L >= 1e-3 ? L : 1.0;
+}
+
+Mat6N arm_body_jacobian(const model::RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  Mat6N J = kinematics::arm_space_jacobian(model, q);
+  const lie::SE3 base_T_ee = kinematics::arm_fk(model, q);
+  for (int c = 0; c < J.cols(); ++c) J.col(c) = base_T_ee.adjoint_inv_apply(J.col(c));
+  return J;
+}
+
+double singularity_measure(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen::Dynamic>>& B, double inv_length,
+                           VecN* grad) {
+  const int nj = static_cast<int>(B.cols());
+  if (nj == 0) {
+    if (grad != nullptr) grad->resize(0);
+    return 0.0;
+  }
+  Mat6N Js = B;
+  Js.bottomRows<3>() *= inv_length;
+  const int k = std::min(6, nj) - 1;  // singular values are sorted in decreasing order
+  if (grad == nullptr) return Eigen::JacobiSVD<Mat6N>(Js).singularValues()(k);
+  const Eigen::JacobiSVD<Mat6N> svd(Js, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  lie::Vec6 du = svd.matrixU().col(k);
+  du.tail<3>() *= inv_length;  // D u
+  const VecN v = svd.matrixV().col(k);
+  grad->resize(nj);
+  // ds/dq_i = (D u)^T [a_i, b_i], a_i = sum_{j<i} v_j b_j; [a, b] = [a_w x b_w; a_w x b_v + a_v x b_w].
+  lie::Vec6 a = lie::Vec6::Zero();
+  for (int i = 0; i < nj; ++i) {
+    const lie::Vec3 aw = a.head<3>(), av = a.tail<3>();
+    const lie::Vec3 bw = B.col(i).head<3>(), bv = B.col(i).tail<3>();
+    (*grad)(i) = du.head<3>().dot(aw.cross(bw)) + du.tail<3>().dot(aw.cross(bv) + av.cross(bw));
+    a += v(i) * B.col(i);
+  }
+  return svd.singularValues()(k);
+}
+
+double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, const Mat6N* J_body, VecN* grad,
+                               GaussNewtonFactor* gn) const {
+  if (gn != nullptr) gn->resize(0, 0);
+  if (!active()) return 0.0;
+  const int nb = model.num_base(), nj = model.num_joints();
+  if (nj == 0) return 0.0;
+  Mat6N Js = J_body != nullptr ? Mat6N(J_body->rightCols(nj)) : arm_body_jacobian(model, u.tail(nj));
+  const Mat6N B = Js;
+  Js.bottomRows<3>() *= inv_length;
+  const int r = std::min(6, nj);  // the singular values that can vanish
+  const bool derivatives = grad != nullptr || gn != nullptr;
+  Eigen::JacobiSVD<Mat6N> svd;
+  svd.compute(Js, derivatives ? Eigen::ComputeFullU | Eigen::ComputeFullV : 0);
+  double value = 0.0;
+  int active_count = 0;
+  for (int k = 0; k < r; ++k) active_count += svd.singularValues()(k) < margin ? 1 : 0;
+  if (active_count == 0) return 0.0;
+  if (gn != nullptr) gn->setZero(nb + nj, active_count);
+  int col = 0;
+  for (int k = 0; k < r; ++k) {
+    const double gap = margin - svd.singularValues()(k);
+    if (!(gap > 0.0)) continue;
+    value += 0.5 * weight * gap * gap;
+    if (!derivatives) continue;
+    lie::Vec6 du = svd.matrixU().col(k);
+    du.tail<3>() *= inv_length;
+    const VecN v = svd.matrixV().col(k);
+    // d sigma_k / dq_i = (D u_k)^T [a_i, b_i], a_i = sum_{j<i} v_kj b_j (singularity_measure).
+    VecN ds(nj);
+    lie::Vec6 a = lie::Vec6::Zero();
+    for (int i = 0; i < nj; ++i) {
+      const lie::Vec3 aw = a.head<3>(), av = a.tail<3>();
+      const lie::Vec3 bw = B.col(i).head<3>(), bv = B.col(i).tail<3>();
+      ds(i) = du.head<3>().dot(aw.cross(bw)) + du.tail<3>().dot(aw.cross(bv) + av.cross(bw));
+      a += v(i) * B.col(i);
+    }
+    if (grad != nullptr) grad->tail(nj) -= (weight * gap) * ds;
+    if (gn != nullptr) gn->col(col++).tail(nj) = std::sqrt(weight) * ds;
+  }
+  return value;
+}
+
+}  // namespace slithers::optim::detail

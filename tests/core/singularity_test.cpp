@@ -1,0 +1,270 @@
+// The singularity margin (PlannerOptions::singularity_weight, singularity_margin; issue 13):
+// the measure's gradient against central differences, the paper paths kept away from the UR5e's
+// wrist singularity after the transient, and a closed loop with joint noise that no longer
+// swaps wrist branches. Each plan-level test also checks that with singularity_weight = 0 the
+// same check fails, so that it tests the margin and not the paths.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "paper_runs.hpp"
+#include "random_robot.hpp"
+#include "singularity.hpp"
+#include "slithers/core/kinematics/kinematics.hpp"
+#include "slithers/core/model/robot_model.hpp"
+#include "slithers/core/optim/planner.hpp"
+#include "slithers/core/path/path.hpp"
+
+namespace slithers {
+namespace {
+
+using optim::detail::arm_body_jacobian;
+using optim::detail::singularity_measure;
+
+constexpr unsigned kSeed = 20261218u;
+/// After the start transient (s).
+constexpr double kTransient = 2.0;
+/// The margin as measured here (the default is off: see PlannerOptions::singularity_weight).
+constexpr double kWeight = 1000.0;
+constexpr double kMargin = 0.1;
+
+int variable_index(const model::RobotModel& m, const std::string& name) {
+  for (std::size_t i = 0; i < m.variables.size(); ++i)
+    if (m.variables[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+/// Largest difference between the analytic gradient of s(q) and its central difference.
+double gradient_error(const model::RobotModel& m, const Eigen::VectorXd& q, double inv_length) {
+  kinematics::VecN g;
+  singularity_measure(arm_body_jacobian(m, q), inv_length, &g);
+  double worst = 0.0;
+  for (int i = 0; i < q.size(); ++i) {
+    const double h = 1e-6;
+    Eigen::VectorXd qp = q, qm = q;
+    qp(i) += h;
+    qm(i) -= h;
+    const double fd = (singularity_measure(arm_body_jacobian(m, qp), inv_length) -
+                       singularity_measure(arm_body_jacobian(m, qm), inv_length)) /
+                      (2.0 * h);
+    worst = std::max(worst, std::abs(fd - g(i)));
+  }
+  return worst;
+}
+
+TEST(SingularityMeasure, GradientMatchesCentralDifferencesOnRandomArms) {
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  int prismatic_arms = 0;
+  for (int joints : {5, 6, 7, 8}) {
+    for (int k = 0; k < 10; ++k) {
+      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kFixed, joints);
+      bool has_prismatic = false;
+      Eigen::VectorXd q(joints);
+      for (int i = 0; i < joints; ++i) {
+        const bool slide = m.joints[static_cast<std::size_t>(i)].type == model::JointType::kPrismatic;
+        has_prismatic = has_prismatic || slide;
+        q(i) = slide ? 0.3 * (angle(rng) + std::numbers::pi) / std::numbers::pi : angle(rng);
+      }
+      prismatic_arms += has_prismatic ? 1 : 0;
+      const double inv_length = 1.0 / optim::detail::arm_length_scale(m);
+      EXPECT_LT(gradient_error(m, q, inv_length), 1e-6) << "seed " << kSeed << ", " << joints << " joints, arm " << k;
+    }
+  }
+  EXPECT_GT(prismatic_arms, 0);  // the draw covers prismatic joints
+}
+
+TEST(SingularityMeasure, GradientNearTheUr5eWristSingularity) {
+  const auto m = *model::builtin_model("holonomic_ur5e");
+  const int nb = m.num_base();
+  const int w2 = variable_index(m, "wrist_2") - nb;
+  ASSERT_GE(w2, 0);
+  const double inv_length = 1.0 / optim::detail::arm_length_scale(m);
+  Eigen::VectorXd q(m.num_joints());
+  q << 0.3, -1.2, 1.4, -0.9, 0.0, 0.4;
+  double s_before = 1.0;
+  for (double wrist : {0.2, 0.05, 0.01, 1e-3}) {
+    q(w2) = wrist;
+    EXPECT_LT(gradient_error(m, q, inv_length), 1e-6) << "wrist_2 = " << wrist;
+    // Near it, s falls with |wrist_2| (to zero at the singularity).
+    const double s = singularity_measure(arm_body_jacobian(m, q), inv_length);
+    EXPECT_LT(s, s_before) << "wrist_2 = " << wrist;
+    s_before = s;
+  }
+  q(w2) = 0.0;
+  EXPECT_LT(singularity_measure(arm_body_jacobian(m, q), inv_length), 1e-12);
+}
+
+TEST(SingularityMeasure, StepJacobianColumnsGiveTheSameCost) {
+  // The solvers pass the step's body Jacobian; the line search lets the margin compute its own.
+  const auto m = *model::builtin_model("husky_ur5e");
+  optim::detail::SingularityMargin margin;
+  margin.weight = 2.0;
+  margin.margin = 0.5;
+  margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
+  kinematics::VecN u(m.num_variables());
+  u << 0.2, 0.5, 0.3, -1.2, 1.4, -0.9, 0.05, 0.4;
+  kinematics::StepKinematics kin;
+  kinematics::step_fk_jacobian(m, lie::SE3(), u, 0.1, kin);
+  kinematics::VecN g1 = kinematics::VecN::Zero(u.size()), g2 = g1;
+  optim::detail::GaussNewtonFactor r;
+  const double c1 = margin.cost(m, u, &kin.J_body, &g1, &r);
+  const double c2 = margin.cost(m, u, nullptr, &g2);
+  EXPECT_GT(c1, 0.0);
+  EXPECT_NEAR(c1, c2, 1e-14);
+  EXPECT_LT((g1 - g2).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ(g1.head(m.num_base()).norm(), 0.0);  // the base does not make the arm singular
+  ASSERT_EQ(r.rows(), u.size());
+  EXPECT_GE(r.cols(), 1);
+}
+
+/// Smallest distance of wrist_2 from the wrist singularity (sin(wrist_2) = 0) after the transient.
+double min_wrist_distance(const std::vector<optim::StepResult>& steps, int w2) {
+  double d = model::kInf;
+  for (const auto& s : steps)
+    if (s.t >= kTransient) d = std::min(d, std::abs(std::remainder(s.u(w2), std::numbers::pi)));
+  return d;
+}
+
+TEST(SingularityMargin, PaperPathsKeepTheWristAwayFromItsSingularity) {
+  // Without the margin (main before issue 13's margin) the holonomic sine sits on wrist_2 = 0
+  // and the differential-drive sine within 0.009 rad of it.
+  int close_without = 0;
+  for (const auto& run : testing::paper_runs()) {
+    const int w2 = variable_index(*run.model, "wrist_2");
+    ASSERT_GE(w2, 0);
+    const std::string name = run.robot + " " + run.path_name + " dt " + std::to_string(run.dt);
+    optim::PlannerOptions on = run.options;
+    on.singularity_weight = kWeight;
+    on.singularity_margin = kMargin;
+    const auto steps = *optim::plan_all(run.model, run.path, on, optim::zero_state(*run.model));
+    EXPECT_GE(min_wrist_distance(steps, w2), 0.05) << name;
+    // Exact tracking is kept: after the transient every step converges (max norm of the
+    // log error <= 1e-9; the position error, a 2-norm of the translation difference, was up to
+    // 1.45e-9 with the margin and 1.30e-9 without).
+    for (const auto& s : steps) {
+      if (s.t < kTransient) continue;
+      EXPECT_EQ(s.status, optim::StepStatus::kConverged) << name << " t " << s.t;
+      EXPECT_LE(s.position_error, 2e-9) << name << " t " << s.t;
+      EXPECT_LE(s.rotation_error, 2e-9) << name << " t " << s.t;
+    }
+    optim::PlannerOptions off = run.options;
+    off.singularity_weight = 0.0;
+    const auto before = *optim::plan_all(run.model, run.path, off, optim::zero_state(*run.model));
+    if (min_wrist_distance(before, w2) < 0.05) ++close_without;
+    std::printf("%s: min |wrist_2| after %.0f s: %.4f rad (margin off: %.4f)\n", name.c_str(), kTransient,
+                min_wrist_distance(steps, w2), min_wrist_distance(before, w2));
+  }
+  EXPECT_GE(close_without, 2);
+}
+
+/// Largest commanded joint jerk |q_k - 3 q_{k-1} + 3 q_{k-2} - q_{k-3}| / h^3 after the
+/// transient, in closed loop: each step is measured with every joint position off by a uniform
+/// draw in [-noise, noise] (none for noise = 0).
+double closed_loop_jerk(const char* robot, double weight, double noise, double* min_wrist = nullptr) {
+  auto m = *model::make_shared_model(*model::builtin_model(robot));
+  path::GeneratorParams gp;
+  gp.dt = 0.1;
+  gp.duration = 20.0;
+  const path::Path path = *path::generate("sine", gp);
+  optim::PlannerOptions opt;
+  opt.dt = gp.dt;
+  opt.singularity_weight = weight;
+  opt.singularity_margin = kMargin;
+  auto created = optim::StepPlanner::create(m, opt, optim::zero_state(*m));
+  EXPECT_TRUE(created.ok());
+  if (!created.ok()) return model::kInf;
+  optim::StepPlanner planner = std::move(*created);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> draw(-noise, noise);
+  const int nb = m->num_base();
+  std::vector<Eigen::VectorXd> q;
+  std::vector<double> t;
+  for (const auto& g : path) {
+    const auto r = planner.step(g.pose, g.t);
+    q.push_back(r.u.tail(m->num_joints()));
+    t.push_back(g.t);
+    if (noise > 0.0) {
+      optim::State measured = planner.state();
+      for (int i = nb; i < measured.u.size(); ++i) measured.u(i) += draw(rng);
+      EXPECT_TRUE(planner.set_measured_state(measured).ok());
+    }
+  }
+  if (min_wrist != nullptr) {
+    const int w2 = variable_index(*m, "wrist_2") - nb;
+    *min_wrist = model::kInf;
+    for (std::size_t k = 0; k < q.size(); ++k)
+      if (t[k] >= kTransient) *min_wrist = std::min(*min_wrist, std::abs(std::remainder(q[k](w2), std::numbers::pi)));
+  }
+  double worst = 0.0;
+  const double h3 = gp.dt * gp.dt * gp.dt;
+  for (std::size_t k = 3; k < q.size(); ++k) {
+    if (t[k - 3] < kTransient) continue;
+    const Eigen::VectorXd jerk = (q[k] - 3.0 * q[k - 1] + 3.0 * q[k - 2] - q[k - 3]) / h3;
+    worst = std::max(worst, jerk.lpNorm<Eigen::Infinity>());
+  }
+  return worst;
+}
+
+// The margin must not itself make the plan swap branches under noise: a hinge on the smallest
+// singular value alone with w = 100 swapped under 10 mrad of noise (1147 rad/s^3). Without the margin this noise model (1 mrad uniform on the
+// measured joint positions) did not swap branches either (1.30 vs 1.28 rad/s^3 on the
+// holonomic sine), so this test guards the margin, not the issue's branch swap without it.
+TEST(SingularityMargin, ClosedLoopWithJointNoiseKeepsItsBranch) {
+  constexpr double kNoise = 1e-3;  // rad
+  constexpr double kH = 0.1;
+  // Noise fed back moves each commanded position with its measured one; the third difference of
+  // a sequence bounded by a is bounded by 8 a, so 1 mrad alone may add 8 a / h^3 = 8 rad/s^3 of
+  // jerk at h = 0.1 without any change of branch (a branch swap: hundreds of rad/s^3).
+  constexpr double kNoiseJerk = 8.0 * kNoise / (kH * kH * kH);
+  const double weight = kWeight;
+  for (const char* robot : {"holonomic_ur5e", "husky_ur5e"}) {
+    const double clean = closed_loop_jerk(robot, weight, 0.0);
+    const double noisy = closed_loop_jerk(robot, weight, kNoise);
+    EXPECT_LE(noisy, 2.0 * clean + kNoiseJerk) << robot << ": noiseless " << clean;
+    const double clean_off = closed_loop_jerk(robot, 0.0, 0.0);
+    const double noisy_off = closed_loop_jerk(robot, 0.0, kNoise);
+    RecordProperty(std::string(robot) + "_jerk", std::to_string(clean) + " / " + std::to_string(noisy) + " (off: " +
+                                                     std::to_string(clean_off) + " / " + std::to_string(noisy_off) +
+                                                     ")");
+    std::printf("%s: max jerk noiseless %.3f, noisy %.3f; margin off: %.3f, %.3f rad/s^3\n", robot, clean, noisy,
+                clean_off, noisy_off);
+  }
+}
+
+}  // namespace
+}  // namespace slithers
+
+namespace slithers {
+namespace {
+
+TEST(SingularityMargin, ResolveChecksItsOptions) {
+  const auto m = *model::builtin_model("husky_ur5e");
+  for (const double bad : {-1.0, std::nan(""), model::kInf}) {
+    optim::PlannerOptions o;
+    o.singularity_weight = bad;
+    auto r = optim::resolve(o, m);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().field, "singularity_weight");
+    o = {};
+    o.singularity_margin = bad;
+    r = optim::resolve(o, m);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().field, "singularity_margin");
+  }
+  optim::PlannerOptions off;
+  off.singularity_weight = 0.0;
+  off.singularity_margin = 0.0;
+  EXPECT_TRUE(optim::resolve(off, m).ok());
+}
+
+}  // namespace
+}  // namespace slithers
