@@ -19,6 +19,7 @@
 //                                            each, bound violations, steady largest error
 //
 // --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
+// --singularity W plans with PlannerOptions::singularity_weight W (paper and random modes).
 // With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
 // its minimum over the R runs, which removes most of the noise of a shared machine; R = 1 is one
 // plain run. Speed is measured here, never asserted in tests.
@@ -48,6 +49,7 @@ namespace {
 using namespace slithers;
 
 bool g_sl2qp = false;  // --sl2qp: PlannerOptions::exact_penalty_subproblem
+double g_singularity_weight = -1.0;  // --singularity W: PlannerOptions::singularity_weight (< 0: default)
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -100,6 +102,7 @@ int run_paper(int repeat, bool dump) {
     const auto& m = run.model;
     optim::PlannerOptions opt = run.options;
     opt.exact_penalty_subproblem = g_sl2qp;
+    if (g_singularity_weight >= 0.0) opt.singularity_weight = g_singularity_weight;
     const optim::State start = optim::zero_state(*m);
     const auto steps = plan_min_time(m, run.path, opt, start, repeat);
     const metrics::Metrics mt = metrics::compute(*m, steps, start, 2.0);
@@ -148,6 +151,7 @@ int run_random(int cases, int repeat, bool verbose) {
     opt.dt = c.dt;
     opt.posture = c.posture;
     opt.exact_penalty_subproblem = g_sl2qp;
+    if (g_singularity_weight >= 0.0) opt.singularity_weight = g_singularity_weight;
     const auto steps = plan_min_time(c.model, c.path, opt, c.start, repeat);
     if (verbose) {
       int conv = 0, total = 0, itmax = 0;
@@ -292,18 +296,20 @@ int main(int argc, char** argv) {
       cases = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--lookahead" && i + 1 < argc) {
       lookahead = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--singularity" && i + 1 < argc) {
+      g_singularity_weight = std::atof(argv[++i]);
     } else if (a == "--sl2qp") {
       g_sl2qp = true;
     } else if (a == "--dump") {
       dump = true;
     } else {
-      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
+      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
       return 2;
     }
   }
   if (mode == "paper") return run_paper(repeat, dump);
   if (mode == "random") return run_random(cases, repeat, dump);
   if (mode == "lookahead") return run_lookahead(lookahead, repeat);
-  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
+  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
   return 2;
 }
