@@ -17,14 +17,12 @@
 //     c^T) Jc / ||c|| + the constraint curvature, which after 16 consecutive penalty iterations
 //     is replaced by the finite-difference Hessian of phi (penalty_direction()); it stops once
 //     the Newton decrease is below 1e-8 of phi (kStationarySlope).
-// A per-iteration trust region (0.2 per variable, up to 0.4 after full steps: kMaxTrustRadius)
-// keeps each step on a descent path from the previous state (the linear model of a 1 m pose error
-// is not valid over several radians), so the solution stays on the branch of the inverse
-// kinematics that the robot is on.
+// A per-iteration trust region keeps each step on a descent path from the previous state (the
+// linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
+// branch of the inverse kinematics that the robot is on.
 
 #include <Eigen/Cholesky>
 
-#include <algorithm>
 #include <cmath>
 
 #include "sqp_common.hpp"
@@ -39,16 +37,6 @@ constexpr double kMaxMultiplier = 1.0 - 1e-9;
 constexpr double kStationarySlope = 1e-8;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
-/// Largest trust radius of one iteration (per variable, as kTrustRadius): the radius starts at
-/// kTrustRadius each step, doubles after a clipped step that the line search takes whole and
-/// halves (not below kTrustRadius) after one it shortens. In a start transient the clipped steps
-/// are most of the iterations (the box is several radii wide); measured on the paper runs
-/// (step_stats paper --repeat 10): largest step time per run 0.11-0.44 ms -> 0.10-0.28 ms,
-/// steady states and RMSE unchanged to 4 digits, the random robots' convergence unchanged. With
-/// a largest radius of 0.8 or 1.6, the differential drive's vertical helix at dt 0.2 has a step
-/// at max_iterations; a fixed radius of 0.3 moves its horizontal helix to another branch (steady
-/// jerk 145), so the radius grows only where the line search confirms the model.
-constexpr double kMaxTrustRadius = 2.0 * kTrustRadius;
 
 class Solver : SqpSolverBase {
  public:
@@ -59,7 +47,6 @@ class Solver : SqpSolverBase {
     VecN u = p_.clamp(u0);
     lie::Vec6 y = initial_multiplier();
     out.status = StepStatus::kMaxIterations;
-    double radius = kTrustRadius;
     for (int it = 0; it < p_.max_iterations; ++it) {
       out.iterations = it + 1;
       if (finished_at(u, out)) break;
@@ -107,21 +94,14 @@ class Solver : SqpSolverBase {
         u = p_.clamp(u + d);
         continue;
       }
-      const bool clipped = len > radius;
-      if (clipped) {
-        d *= radius / len;
-        slope *= radius / len;
+      if (len > kTrustRadius) {
+        d *= kTrustRadius / len;
+        slope *= kTrustRadius / len;
         sqp = false;
       }
-      double alpha = 1.0;
-      if (!line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha)) {
+      if (!line_search(u, d, slope, p_.f(u) + cn, sqp)) {
         out.status = StepStatus::kBestEffort;
         break;
-      }
-      if (clipped && alpha == 1.0) {
-        radius = std::min(2.0 * radius, kMaxTrustRadius);
-      } else if (alpha < 1.0) {
-        radius = std::max(0.5 * radius, kTrustRadius);
       }
     }
     out.u = u;

@@ -166,7 +166,7 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
 
 // The twelve paper runs (PAPER.md: both robots, three paths, dt 0.1 and 0.2) with the default
 // solver: no step stops at the iteration cap (before issue 13's solver changes two did, and the
-// start transient took up to 200 iterations; today at most 32), and every step that does not
+// start transient took up to 200 iterations; today at most 45), and every step that does not
 // converge (the start transient) ends with a bound of its box active, which says why.
 TEST(PaperRuns, BestEffortStepsStayBelowTheCapAndCarryTheirBounds) {
   for (const auto& run : testing::paper_runs()) {

@@ -90,8 +90,8 @@ struct PlannerOptions {
   /// iteration solves the exact-penalty SQP subproblem min g^T d + 1/2 d^T H d + ||c + Jc d||
   /// over the box, which moves continuously between the exact and the best-effort regime (issue
   /// 13, part 1): on the twelve paper runs at most 62 iterations and <= 0.3 ms per step (the
-  /// default, since its null-space augmentation, finite-difference penalty Hessian, stationarity
-  /// test and growing trust radius: at most 32 and <= 0.3 ms), with the same or lower RMSE;
+  /// default, since its null-space augmentation, finite-difference penalty Hessian and
+  /// stationarity test: at most 45 and <= 0.45 ms), with the same or lower RMSE;
   /// but its different start transient leaves the holonomic vertical helix at dt 0.2 in a
   /// steady state with a joint jerk of 5.45 rad/s^3 (limit 5) and a 2.5x median step time, so it
   /// is not the default yet (tests/bench/core/step_stats paper --sl2qp).
