@@ -93,7 +93,7 @@ struct StepPlanner::Impl {
     }
     // Warm start: the last plan shifted by one, extrapolated past its end (base velocities held,
     // joints at their last velocity; measured: 11 iterations per steady step against 19 when the
-    // new stage was a greedy step's solution); none: the history (horizon_solver.cpp).
+    // new stage was a greedy step's solution); none: the greedy plan over the horizon (below).
     detail::HorizonSolution warm;
     if (!plan.u.empty()) {
       const int nb = model->num_base();
@@ -111,7 +111,20 @@ struct StepPlanner::Impl {
         warm.y.push_back(plan.y[std::min(i, last)]);
       }
     } else {
-      warm.y.assign(1, multiplier);
+      // No plan to shift (the first step, or the one after a greedy step): the greedy plan over
+      // the horizon, each stage's step solved after the one before by a copy of this planner with
+      // lookahead 1. Measured against holding the history over the stages (step_stats lookahead,
+      // N = 10): paper RMSE relative to greedy 1.054 -> 0.999 (NH vertical helix dt 0.1), 1.027
+      // -> 0.983 (NH sine 0.1), 0.995 -> 0.934 (NH sine 0.2), 0.955 -> 0.918 (H vertical helix
+      // 0.1), within +-0.01 on the others; jump paths 0.50x / 0.49x greedy. Its cost, N greedy
+      // steps, is paid only here.
+      Impl greedy = *this;
+      greedy.options.lookahead = 1;
+      for (const detail::HorizonStage& s : hp.stages) {
+        const StepResult r = greedy.step(s.world_T_goal, t, s.h, {});
+        warm.u.push_back(r.u);
+        warm.y.push_back(greedy.multiplier);
+      }
     }
     plan = detail::solve_horizon(hp, warm);
     detail::SolveOutcome out;

@@ -1,7 +1,8 @@
 // Lookahead (receding horizon, PlannerOptions::lookahead; issue 13 section 2): the horizon solver
 // against a dense NLopt formulation of the same problem on small horizons, lookahead 1 and a
 // horizon of one goal against the greedy plan, and a jump path and a goal faster than the base
-// on which lookahead must beat greedy (RMSE and largest error <= 0.6x, no bound violations).
+// on which lookahead must beat greedy (RMSE and largest error <= 0.6x, no bound violations), and
+// the paper's cases at dt 0.1, on which it must not be worse.
 // Behaviour only; speed is measured in tests/bench/core (step_stats lookahead).
 
 #include <gtest/gtest.h>
@@ -494,6 +495,29 @@ TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
                 ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
                 greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
                 ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+  }
+}
+
+TEST(Lookahead, TenStepsNoWorseThanGreedyOnThePaperPathsAtTheirDt) {
+  // The paper's six cases at dt 0.1 (Table I's): lookahead 10's whole-path position RMSE is at
+  // most greedy's. The start transient decides it; its first step starts from the greedy plan
+  // over the horizon (planner.cpp). Before, when it started from the history held over the
+  // stages, the differential-drive vertical helix and sine came out 1.054x and 1.027x greedy's.
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    const auto m = builtin(robot);
+    for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+      path::GeneratorParams gp;
+      gp.dt = 0.1;
+      const auto path = *path::generate(name, gp);
+      const Planned greedy = plan(m, path, 0.1, 1, optim::zero_state(*m));
+      const Planned ahead = plan(m, path, 0.1, 10, optim::zero_state(*m));
+      EXPECT_LE(ahead.metrics.whole.position_rmse, greedy.metrics.whole.position_rmse + 1e-9) << robot << " " << name;
+      EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot << " " << name;
+      EXPECT_LE(ahead.metrics.steady.max_position_error, 1e-6) << robot << " " << name;
+      std::printf("%s %s dt 0.1: position RMSE greedy %.5f lookahead 10 %.5f (%.3fx)\n", robot, name,
+                  greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
+                  ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse);
+    }
   }
 }
 
