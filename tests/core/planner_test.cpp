@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <sstream>
 
@@ -83,6 +84,47 @@ INSTANTIATE_TEST_SUITE_P(
                                                                : "HorizontalHelix") +
              (tp.param.dt < 0.15 ? "Dt01" : "Dt02");
     });
+
+TEST(Planner, BeatsTheReferenceOnItsOwnHolonomicKinematics) {
+  // The reference's holonomic model writes the shoulder-pan screw as S4 = [S3_w, S4_v]
+  // (PAPER.md "Robots"): no rotation part, so its pan is a prismatic joint along -y (its v part,
+  // 0.34 m per radian of the +-2 pi range: +-2.14 m) with no velocity limit. That sideways reach
+  // is what makes its holonomic transients short (RMSE 0.0800 / 0.0227 m at dt 0.1 on proper
+  // definitions); the true UR5e cannot do it, and there our greedy plan is at 0.105 / 0.077 m
+  // (PaperCase leaves those RMSE unchecked). Planned on the reference's kinematics, our planner
+  // is at or below the reference on all three paths.
+  model::RobotModel rm = model::holonomic_ur5e();
+  ASSERT_EQ(rm.variables[3].name, "shoulder_pan");
+  lie::Vec6& pan = rm.joints[0].screw;
+  const double pitch = pan.tail<3>().norm();  // |v| = 0.34: the distance of the pan axis from the base origin
+  ASSERT_NEAR(pitch, 0.34, 1e-12);
+  pan.head<3>().setZero();
+  pan.tail<3>() /= pitch;
+  rm.joints[0].type = model::JointType::kPrismatic;
+  rm.variables[3].position = {-2.0 * std::numbers::pi * pitch, 2.0 * std::numbers::pi * pitch};
+  rm.name = "holonomic_ur5e_reference_typo";
+  const auto m = *model::make_shared_model(rm);
+  const struct {
+    const char* path;
+    double position_rmse, rotation_rmse;  // the reference's saved runs (PAPER.md "Proper definitions")
+  } refs[] = {{"vertical_helix", 0.0800, 0.0371}, {"sine", 0.0227, 0.0097}, {"horizontal_helix", 0.0, 0.0}};
+  for (const auto& ref : refs) {
+    path::GeneratorParams gp;
+    gp.dt = 0.1;
+    const auto path = *path::generate(ref.path, gp);
+    optim::PlannerOptions opt;
+    opt.dt = 0.1;
+    const auto steps = *optim::plan_all(m, path, opt, optim::zero_state(*m));
+    const auto mt = metrics::compute(*m, steps, optim::zero_state(*m));
+    EXPECT_LE(mt.whole.position_rmse, ref.position_rmse + 5e-5) << ref.path;
+    EXPECT_LE(mt.whole.rotation_rmse, ref.rotation_rmse + 5e-5) << ref.path;
+    EXPECT_LE(mt.steady.max_position_error, 1e-6) << ref.path;
+    EXPECT_EQ(mt.bound_violations, 0u) << ref.path;
+    std::printf("reference's holonomic kinematics, %s dt 0.1: position RMSE %.4f (reference %.4f), rotation %.4f "
+                "(%.4f)\n",
+                ref.path, mt.whole.position_rmse, ref.position_rmse, mt.whole.rotation_rmse, ref.rotation_rmse);
+  }
+}
 
 TEST(Planner, BoundsRespectedEveryStepEveryCase) {
   for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
