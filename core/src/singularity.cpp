@@ -7,6 +7,29 @@
 
 namespace slithers::optim::detail {
 
+namespace {
+
+/// d sigma_k / dq (nj) of D B, from the SVD of D B with full U and V: (D u_k)^T [a_i, b_i] with
+/// a_i = sum_{j<i} v_kj b_j (singularity_measure); [a, b] = [a_w x b_w; a_w x b_v + a_v x b_w].
+VecN singular_value_gradient(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen::Dynamic>>& B,
+                             const Eigen::JacobiSVD<Mat6N>& svd, int k, double inv_length) {
+  lie::Vec6 du = svd.matrixU().col(k);
+  du.tail<3>() *= inv_length;  // D u
+  const VecN v = svd.matrixV().col(k);
+  const int nj = static_cast<int>(B.cols());
+  VecN ds(nj);
+  lie::Vec6 a = lie::Vec6::Zero();
+  for (int i = 0; i < nj; ++i) {
+    const lie::Vec3 aw = a.head<3>(), av = a.tail<3>();
+    const lie::Vec3 bw = B.col(i).head<3>(), bv = B.col(i).tail<3>();
+    ds(i) = du.head<3>().dot(aw.cross(bw)) + du.tail<3>().dot(aw.cross(bv) + av.cross(bw));
+    a += v(i) * B.col(i);
+  }
+  return ds;
+}
+
+}  // namespace
+
 double arm_length_scale(const model::RobotModel& model) {
   const lie::Vec3 p = model.home.translation();
   double L = 0.0;
@@ -39,18 +62,7 @@ double singularity_measure(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen
   const int k = std::min(6, nj) - 1;  // singular values are sorted in decreasing order
   if (grad == nullptr) return Eigen::JacobiSVD<Mat6N>(Js).singularValues()(k);
   const Eigen::JacobiSVD<Mat6N> svd(Js, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  lie::Vec6 du = svd.matrixU().col(k);
-  du.tail<3>() *= inv_length;  // D u
-  const VecN v = svd.matrixV().col(k);
-  grad->resize(nj);
-  // ds/dq_i = (D u)^T [a_i, b_i], a_i = sum_{j<i} v_j b_j; [a, b] = [a_w x b_w; a_w x b_v + a_v x b_w].
-  lie::Vec6 a = lie::Vec6::Zero();
-  for (int i = 0; i < nj; ++i) {
-    const lie::Vec3 aw = a.head<3>(), av = a.tail<3>();
-    const lie::Vec3 bw = B.col(i).head<3>(), bv = B.col(i).tail<3>();
-    (*grad)(i) = du.head<3>().dot(aw.cross(bw)) + du.tail<3>().dot(aw.cross(bv) + av.cross(bw));
-    a += v(i) * B.col(i);
-  }
+  *grad = singular_value_gradient(B, svd, k, inv_length);
   return svd.singularValues()(k);
 }
 
@@ -78,18 +90,7 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
     if (!(gap > 0.0)) continue;
     value += 0.5 * weight * gap * gap;
     if (!derivatives) continue;
-    lie::Vec6 du = svd.matrixU().col(k);
-    du.tail<3>() *= inv_length;
-    const VecN v = svd.matrixV().col(k);
-    // d sigma_k / dq_i = (D u_k)^T [a_i, b_i], a_i = sum_{j<i} v_kj b_j (singularity_measure).
-    VecN ds(nj);
-    lie::Vec6 a = lie::Vec6::Zero();
-    for (int i = 0; i < nj; ++i) {
-      const lie::Vec3 aw = a.head<3>(), av = a.tail<3>();
-      const lie::Vec3 bw = B.col(i).head<3>(), bv = B.col(i).tail<3>();
-      ds(i) = du.head<3>().dot(aw.cross(bw)) + du.tail<3>().dot(aw.cross(bv) + av.cross(bw));
-      a += v(i) * B.col(i);
-    }
+    const VecN ds = singular_value_gradient(B, svd, k, inv_length);
     if (grad != nullptr) grad->tail(nj) -= (weight * gap) * ds;
     if (gn != nullptr) gn->col(col++).tail(nj) = std::sqrt(weight) * ds;
   }

@@ -16,6 +16,7 @@
 
 #include "horizon_solver.hpp"  // private (core/src): the horizon problem and its solver
 #include "jump_path.hpp"
+#include "paper_runs.hpp"
 #include "sprint_path.hpp"
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/metrics/metrics.hpp"
@@ -503,22 +504,22 @@ TEST(Lookahead, TenStepsNoWorseThanGreedyOnThePaperPathsAtTheirDt) {
   // most greedy's. The start transient decides it; its first step starts from the greedy plan
   // over the horizon (planner.cpp). Before, when it started from the history held over the
   // stages, the differential-drive vertical helix and sine came out 1.054x and 1.027x greedy's.
-  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
-    const auto m = builtin(robot);
-    for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
-      path::GeneratorParams gp;
-      gp.dt = 0.1;
-      const auto path = *path::generate(name, gp);
-      const Planned greedy = plan(m, path, 0.1, 1, optim::zero_state(*m));
-      const Planned ahead = plan(m, path, 0.1, 10, optim::zero_state(*m));
-      EXPECT_LE(ahead.metrics.whole.position_rmse, greedy.metrics.whole.position_rmse + 1e-9) << robot << " " << name;
-      EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot << " " << name;
-      EXPECT_LE(ahead.metrics.steady.max_position_error, 1e-6) << robot << " " << name;
-      std::printf("%s %s dt 0.1: position RMSE greedy %.5f lookahead 10 %.5f (%.3fx)\n", robot, name,
-                  greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
-                  ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse);
-    }
+  int cases = 0;
+  for (const auto& run : testing::paper_runs()) {
+    if (run.dt != 0.1) continue;
+    const char* robot = run.robot.c_str();
+    const char* name = run.path_name.c_str();
+    const Planned greedy = plan(run.model, run.path, 0.1, 1, optim::zero_state(*run.model));
+    const Planned ahead = plan(run.model, run.path, 0.1, 10, optim::zero_state(*run.model));
+    EXPECT_LE(ahead.metrics.whole.position_rmse, greedy.metrics.whole.position_rmse + 1e-9) << robot << " " << name;
+    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot << " " << name;
+    EXPECT_LE(ahead.metrics.steady.max_position_error, 1e-6) << robot << " " << name;
+    std::printf("%s %s dt 0.1: position RMSE greedy %.5f lookahead 10 %.5f (%.3fx)\n", robot, name,
+                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
+                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse);
+    ++cases;
   }
+  EXPECT_EQ(cases, 6);
 }
 
 TEST(Lookahead, DeterministicBitForBit) {
