@@ -88,7 +88,10 @@ for t in "${targets[@]}"; do
   artifact=$(ls -1 "$dir/artifacts" 2>/dev/null | head -1)
   if [ "$rc" -ne 0 ] || [ -n "$artifact" ]; then
     echo "fuzz.sh: FAILED: target $t (exit $rc), input: ${artifact:+$dir/artifacts/$artifact}, log: $dir/log" >&2
-    grep -E 'ERROR|SUMMARY|fuzz check|assertion|runtime error' "$dir/log" | head -10 >&2 || true
+    # The finding itself, not Protobuf's parse warnings (logged for every invalid UTF-8 string).
+    grep -v '^\[libprotobuf ' "$dir/log" |
+      grep -E 'ERROR|SUMMARY|fuzz check|assertion|runtime error|deadly signal|[Tt]imeout|out-of-memory|leak' |
+      head -10 >&2 || true
     failed+=("$t: ${artifact:+$dir/artifacts/$artifact}")
   fi
 done

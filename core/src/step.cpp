@@ -43,6 +43,10 @@ Status validate(const State& s, const model::RobotModel& model) {
   if (s.u.size() != n) return invalid_field("u", fmt::format("expected {} values, got {}", n, s.u.size()));
   const lie::Mat3& R = s.world_T_base.rotation();
   if (!R.allFinite() || !s.world_T_base.translation().allFinite()) return invalid_field("base_pose", "must be finite");
+  if (const double far = s.world_T_base.translation().cwiseAbs().maxCoeff(); far > kMaxStateMagnitude) {
+    return invalid_field("base_pose", fmt::format("translation {} m from the origin along an axis: at most {} accepted",
+                                                  far, kMaxStateMagnitude));
+  }
   if ((R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
     return invalid_field("base_pose", "rotation is not orthonormal");
   for (int i = 0; i < n; ++i) {
@@ -52,6 +56,13 @@ Status validate(const State& s, const model::RobotModel& model) {
       return Error{Code::kInvalidArgument,
                    fmt::format("{} ({}): must be finite, got {}", field,
                                model.variables[static_cast<std::size_t>(i)].name, s.u(i)),
+                   std::move(field)};
+    }
+    if (std::abs(s.u(i)) > kMaxStateMagnitude) {
+      std::string field = fmt::format("u[{}]", i);
+      return Error{Code::kInvalidArgument,
+                   fmt::format("{} ({}): {} is not a plausible state (|value| at most {} accepted)", field,
+                               model.variables[static_cast<std::size_t>(i)].name, s.u(i), kMaxStateMagnitude),
                    std::move(field)};
     }
   }

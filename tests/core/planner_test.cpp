@@ -265,6 +265,23 @@ TEST(Planner, OptionsErrorsNameTheField) {
   auto p = optim::StepPlanner::create(m, optim::PlannerOptions{}, s);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().message.find("start.u[4] (elbow): must be finite"), std::string::npos);
+
+  // Finite but absurd: a measured turn rate of 6e197 rad/s (the fuzzer's) integrated to a
+  // non-finite base pose. Up to kMaxStateMagnitude is accepted (and planned back inside).
+  s = optim::zero_state(*m);
+  s.u(0) = 6e197;
+  p = optim::StepPlanner::create(m, optim::PlannerOptions{}, s);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("start.u[0] (base_omega): 6e+197 is not a plausible state"), std::string::npos)
+      << p.error().message;
+  s.u(0) = -optim::kMaxStateMagnitude;
+  EXPECT_TRUE(optim::validate(s, *m).ok());
+  s.u(0) = 0.0;
+  s.world_T_base = lie::SE3(lie::Mat3::Identity(), lie::Vec3(0.0, -2e6, 0.0));
+  const auto far = optim::validate(s, *m);
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("base_pose: translation 2e+06 m from the origin"), std::string::npos)
+      << far.error().message;
 }
 
 TEST(Planner, StartOutsideItsBoundsIsPlannedBackInsideAndFlagged) {

@@ -181,6 +181,13 @@ TEST_F(ServiceErrors, BadStartState) {
   req.mutable_start()->mutable_base_pose()->mutable_position();
   for (int i = 0; i < 8; ++i) req.mutable_start()->add_u(i == 1 ? std::nan("") : 0.0);
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "start.u[1]: must be finite"));
+
+  // Finite but absurd (the fuzzer's measured base turn rate of 6e197 rad/s integrated to a non-finite pose).
+  req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_start()->mutable_base_pose()->mutable_orientation()->set_w(1.0);
+  req.mutable_start()->mutable_base_pose()->mutable_position();
+  for (int i = 0; i < 8; ++i) req.mutable_start()->add_u(i == 1 ? 6e197 : 0.0);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "start.u[1] (base_v): 6e+197 is not a plausible state"));
 }
 
 TEST_F(ServiceErrors, BadInlineModelNamesTheField) {

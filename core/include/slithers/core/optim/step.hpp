@@ -24,7 +24,12 @@ State zero_state(const model::RobotModel& model);
 /// relative to the state ("u[3]", "base_pose"; Error::field). A state outside the variables' position/velocity bounds is valid: a measured state
 /// is noisy, and a robot at its velocity bound reads slightly beyond it. The planner moves back
 /// inside as fast as the rate bounds allow (its per-step box, StepPlanner) and flags the step (StepResult::start_outside).
+/// A magnitude above kMaxStateMagnitude (base translation or any variable) is not noise but a
+/// units or encoding error, and would overflow the plan (a base velocity of 1e198 m/s integrates
+/// to an infinite pose): it is rejected.
 Status validate(const State& state, const model::RobotModel& model);
+/// Largest |value| validate() accepts in a state (m, rad, m/s, rad/s).
+inline constexpr double kMaxStateMagnitude = 1e6;
 
 enum class StepStatus {
   kConverged,      ///< pose error within tolerance
