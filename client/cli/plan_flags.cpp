@@ -59,6 +59,17 @@ void add_planner_flags(CLI::App& cmd, PlanFlags& f) {
                  "together and applies the first; 1 = the greedy step. N > 1 needs --algorithm newton")
       ->capture_default_str()
       ->check(CLI::Range(1, optim::kMaxLookahead));
+  cmd.add_option("--singularity-weight", f.singularity_weight,
+                 "Singularity margin weight: keeps the arm's body-Jacobian singular values above "
+                 "--singularity-margin where the path allows (0 = off; 1000 keeps the UR5e's wrist >= 0.13 rad "
+                 "from its singularity on the paper paths, at the price of more jerk and iterations)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--singularity-margin", f.singularity_margin,
+                 "Singular value (rad; linear rows divided by the arm's length) below which the singularity "
+                 "term acts")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--start-u", f.start_u, "Start state: one value per variable (default all zero, base at origin)");
   cmd.add_option("--steady-start", f.steady_start, "Start (s) of the steady-state window of the metrics")
       ->capture_default_str()
@@ -100,6 +111,8 @@ Result<PlanSetup> planner_setup(const PlanFlags& f, const model::RobotModel& m, 
   o.tolerance = f.tolerance;
   o.max_iterations = f.max_iterations;
   o.lookahead = f.lookahead;
+  o.singularity_weight = f.singularity_weight;
+  o.singularity_margin = f.singularity_margin;
   if (!f.start_u.empty()) {
     auto start = parse_start_state(f.start_u, m);
     if (!start) return std::move(start).error();

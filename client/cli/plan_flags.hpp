@@ -37,6 +37,8 @@ struct PlanFlags {
   double tolerance = optim::PlannerOptions{}.tolerance;
   int max_iterations = optim::PlannerOptions{}.max_iterations;
   int lookahead = optim::PlannerOptions{}.lookahead;
+  double singularity_weight = optim::PlannerOptions{}.singularity_weight;
+  double singularity_margin = optim::PlannerOptions{}.singularity_margin;
   double steady_start = metrics::kDefaultSteadyStart;
   unsigned steps_per_message = 16;
   bool quiet = false;

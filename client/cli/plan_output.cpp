@@ -14,7 +14,7 @@ namespace slithers::cli {
 
 Error cli_field_error(Error error) {
   // Longest prefix first where one is a prefix of another.
-  static constexpr std::array<std::pair<std::string_view, std::string_view>, 13> kFlags = {{
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 15> kFlags = {{
       {"options.lambda_e", "--lambda-e"},
       {"options.lambda_v", "--lambda-v"},
       {"options.lambda_p", "--lambda-p"},
@@ -26,6 +26,8 @@ Error cli_field_error(Error error) {
       {"options.error_model", "--error-model"},
       {"options.algorithm", "--algorithm"},
       {"options.lookahead", "--lookahead"},
+      {"options.singularity_weight", "--singularity-weight"},
+      {"options.singularity_margin", "--singularity-margin"},
       {"start.u", "--start-u"},
       {"steady_start", "--steady-start"},
   }};

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "process.hpp"
@@ -353,6 +355,36 @@ TEST_F(CliTest, PlanWithLookaheadStatesTheHorizonAndPlansWhatTheCorePlans) {
   const auto plain = cli({"plan", "--robot", "holonomic_ur5e", "--path", "vertical_helix", "--duration", "1", "-q"});
   ASSERT_EQ(plain.exit_code, kOk) << plain.err;
   EXPECT_TRUE(contains(plain.out, "lookahead 1 (greedy)")) << plain.out;
+}
+
+TEST_F(CliTest, SingularityMarginKeepsTheWristOffItsSingularity) {
+  // The holonomic sine's greedy plan sits on the UR5e's wrist singularity (wrist_2 = 0); with the
+  // margin on, the server's plan keeps wrist_2 away from it after the transient.
+  const auto min_wrist_2 = [&](const std::vector<std::string>& extra) {
+    const std::string csv = tmp_.file("singularity.csv");
+    std::vector<std::string> args{"plan", "--robot", "holonomic_ur5e", "--path", "sine", "--duration", "5",
+                                  "--csv", csv, "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = cli(args);
+    EXPECT_EQ(r.exit_code, kOk) << r.err;
+    std::istringstream in(read_file(csv));
+    const auto m = model::holonomic_ur5e();
+    const auto steps = io::read_trajectory(in, m, csv);
+    EXPECT_TRUE(steps.ok()) << steps.error().message;
+    int wrist_2 = -1;
+    for (int i = 0; i < m.num_variables(); ++i)
+      if (m.variables[static_cast<std::size_t>(i)].name == "wrist_2") wrist_2 = i;
+    double lowest = std::numeric_limits<double>::infinity();
+    if (steps.ok() && wrist_2 >= 0)
+      for (const auto& s : *steps)
+        if (s.t >= 2.0) lowest = std::min(lowest, std::abs(s.u(wrist_2)));
+    return lowest;
+  };
+  EXPECT_LT(min_wrist_2({}), 0.05);
+  EXPECT_GE(min_wrist_2({"--singularity-weight", "1000", "--singularity-margin", "0.1"}), 0.05);
+  const auto bad = cli({"plan", "--robot", "holonomic_ur5e", "--path", "sine", "--singularity-weight", "-1", "-q"});
+  EXPECT_EQ(bad.exit_code, kUsage) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "--singularity-weight")) << bad.err;
 }
 
 TEST_F(CliTest, LookaheadWithAnNloptAlgorithmIsAUsageErrorNamingTheFlag) {

@@ -161,6 +161,14 @@ TEST_F(ServiceErrors, BadOptionsNameTheField) {
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.lookahead: lookahead 5 needs algorithm newton"));
 
   req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_options()->set_singularity_weight(-1.0);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.singularity_weight: must be finite and >= 0, got -1"));
+
+  req = generated_request("husky_ur5e", "sine", 1.0);
+  req.mutable_options()->set_singularity_margin(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "options.singularity_margin: must be finite and >= 0, got nan"));
+
+  req = generated_request("husky_ur5e", "sine", 1.0);
   req.set_steady_start(-1.0);
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "steady_start"));
 }

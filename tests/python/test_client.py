@@ -273,6 +273,25 @@ def test_lookahead_plan_and_track_with_previews(client: slithers.Client) -> None
     session.close()
 
 
+def test_singularity_margin_keeps_the_wrist_off_its_singularity(client: slithers.Client) -> None:
+    # The holonomic sine's default plan sits on the UR5e's wrist singularity (wrist_2 = 0).
+    def lowest_wrist_2(**options) -> float:
+        r = client.plan("holonomic_ur5e", "sine", duration=5.0, **options)
+        wrist_2 = r.variable_names.index("wrist_2")
+        return float(np.abs(r.u[r.t >= 2.0, wrist_2]).min())
+
+    assert lowest_wrist_2() < 0.05
+    assert lowest_wrist_2(singularity_weight=1000.0, singularity_margin=0.1) >= 0.05
+    with client.track("holonomic_ur5e", singularity_weight=1000.0) as session:
+        assert session.step(0.0, [1.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0]).u.shape == (9,)
+    with pytest.raises(slithers.InvalidArgument) as e:
+        client.plan("holonomic_ur5e", "sine", duration=1.0, singularity_weight=-1.0)
+    assert "options.singularity_weight: must be finite and >= 0, got -1" in e.value.message
+    with pytest.raises(slithers.InvalidArgument) as e:
+        client.plan("holonomic_ur5e", "sine", duration=1.0, singularity_margin=float("inf"))
+    assert "options.singularity_margin" in e.value.message
+
+
 # ----- errors: each status the service uses maps onto its class -----
 
 def test_errors_not_found(client: slithers.Client) -> None:

@@ -204,6 +204,13 @@ TEST(ReportHtml, SettingsAreShown) {
   EXPECT_EQ(bare.find("[25, 25, 25, 25, 25, 25]"), std::string::npos);
   EXPECT_EQ(count(html, "<th>lookahead (steps optimised together)</th><td>1 (greedy)</td>"), 1u);
   EXPECT_EQ(bare.find("lookahead"), std::string::npos);
+  EXPECT_EQ(count(html, "<th>singularity margin</th><td>off</td>"), 1u);
+  optim::PlannerOptions margin;
+  margin.dt = 0.1;
+  margin.singularity_weight = 1000.0;
+  margin.singularity_margin = 0.1;
+  s.options = *optim::resolve(margin, c.model);
+  EXPECT_EQ(count(render(c, s), "<th>singularity margin</th><td>weight 1000, margin 0.1 rad</td>"), 1u);
 }
 
 TEST(ReportHtml, SettingsStateTheHorizonUsed) {

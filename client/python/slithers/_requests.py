@@ -87,7 +87,8 @@ def _per_variable(value: Any, n: int, what: str) -> List[float]:
 def _options(n_variables: int, dt: Optional[float], lambda_e: Any, lambda_v: Any, lambda_p: Any, posture: Any,
              lambda_j: Optional[float], error_model: Optional[Union[str, int]], algorithm: Optional[Union[str, int]],
              tolerance: Optional[float], max_iterations: Optional[int],
-             lookahead: Optional[int] = None) -> "pb.PlannerOptions":
+             lookahead: Optional[int] = None, singularity_weight: Optional[float] = None,
+             singularity_margin: Optional[float] = None) -> "pb.PlannerOptions":
     o = pb.PlannerOptions()
     if dt is not None:
         o.dt = float(dt)
@@ -110,6 +111,10 @@ def _options(n_variables: int, dt: Optional[float], lambda_e: Any, lambda_v: Any
         if isinstance(lookahead, bool) or int(lookahead) != lookahead:
             raise InvalidArgument(f"lookahead: expected a whole number of steps, got {lookahead!r}")
         o.lookahead = int(lookahead)
+    if singularity_weight is not None:
+        o.singularity_weight = float(singularity_weight)
+    if singularity_margin is not None:
+        o.singularity_margin = float(singularity_margin)
     return o
 
 

@@ -285,6 +285,7 @@ class Client:
                     lambda_j: Optional[float] = None, error_model: Optional[str] = None,
                     algorithm: Optional[str] = None, tolerance: Optional[float] = None,
                     max_iterations: Optional[int] = None, lookahead: Optional[int] = None,
+                    singularity_weight: Optional[float] = None, singularity_margin: Optional[float] = None,
                     steady_start: Optional[float] = None, steps_per_message: int = 16, request_id: str = "",
                     timeout: Optional[float] = None) -> PlanStream:
         """Starts a plan and returns its steps as they are solved (a :class:`PlanStream`).
@@ -299,7 +300,8 @@ class Client:
             robot, path, dt, duration, path_a, path_b, start, steady_start, steps_per_message, request_id,
             dict(lambda_e=lambda_e, lambda_v=lambda_v, lambda_p=lambda_p, posture=posture, lambda_j=lambda_j,
                  error_model=error_model, algorithm=algorithm, tolerance=tolerance, max_iterations=max_iterations,
-                 lookahead=lookahead))
+                 lookahead=lookahead, singularity_weight=singularity_weight,
+                 singularity_margin=singularity_margin))
         call = self._stub.Plan(req, timeout=timeout if timeout is not None else self.plan_timeout,
                                metadata=self._metadata)
         return PlanStream(call, names)
@@ -310,6 +312,7 @@ class Client:
              posture: Any = None, lambda_j: Optional[float] = None, error_model: Optional[str] = None,
              algorithm: Optional[str] = None, tolerance: Optional[float] = None,
              max_iterations: Optional[int] = None, lookahead: Optional[int] = None,
+             singularity_weight: Optional[float] = None, singularity_margin: Optional[float] = None,
              steady_start: Optional[float] = None, steps_per_message: int = 16, request_id: str = "",
              timeout: Optional[float] = None) -> PlanResult:
         """Plans a whole path and returns every step and the summary.
@@ -340,6 +343,12 @@ class Client:
                 optimises its goal and the next ``lookahead - 1`` goals of the path together and
                 applies the first; ``Step.horizon`` says how many it used (fewer near the end).
                 Above 1 it needs ``algorithm="newton"``.
+            singularity_weight, singularity_margin: the singularity margin (default weight 0 = off,
+                margin 0.1): adds 1/2 weight max(0, margin - sigma_k)^2 for each singular value
+                sigma_k of the arm's body Jacobian (linear rows divided by the arm's length), which
+                keeps the arm about ``margin`` from singular configurations where the path allows.
+                Weight 1000, margin 0.1 keeps the UR5e's wrist >= 0.13 rad from its singularity on
+                the paper paths, at the price of more jerk and iterations per step.
             steady_start: start (s) of the summary's steady-state window (default 2).
             steps_per_message: solved steps that may share one response message (throughput).
             request_id: id for the server's logs.
@@ -356,7 +365,9 @@ class Client:
                                   path_b=path_b, lambda_e=lambda_e, lambda_v=lambda_v, lambda_p=lambda_p,
                                   posture=posture, lambda_j=lambda_j, error_model=error_model,
                                   algorithm=algorithm, tolerance=tolerance, max_iterations=max_iterations,
-                                  lookahead=lookahead, steady_start=steady_start, steps_per_message=steps_per_message,
+                                  lookahead=lookahead, singularity_weight=singularity_weight,
+                                  singularity_margin=singularity_margin, steady_start=steady_start,
+                                  steps_per_message=steps_per_message,
                                   request_id=request_id, timeout=timeout)
         with stream:
             steps = list(stream)
@@ -367,8 +378,9 @@ class Client:
               dt: Optional[float] = None, lambda_e: Any = None, lambda_v: Any = None, lambda_p: Any = None,
               posture: Any = None, lambda_j: Optional[float] = None, error_model: Optional[str] = None,
               algorithm: Optional[str] = None, tolerance: Optional[float] = None,
-              max_iterations: Optional[int] = None, lookahead: Optional[int] = None, request_id: str = "",
-              timeout: Optional[float] = None) -> TrackSession:
+              max_iterations: Optional[int] = None, lookahead: Optional[int] = None,
+              singularity_weight: Optional[float] = None, singularity_margin: Optional[float] = None,
+              request_id: str = "", timeout: Optional[float] = None) -> TrackSession:
         """Opens a closed-loop Track session (a :class:`TrackSession`); feed it goals with
         ``session.step(t, pose, measured=...)``.
 
@@ -392,7 +404,8 @@ class Client:
         else:
             ts.model.CopyFrom(model)
         ts.options.CopyFrom(_options(len(model.variables), dt, lambda_e, lambda_v, lambda_p, posture, lambda_j,
-                                     error_model, algorithm, tolerance, max_iterations, lookahead))
+                                     error_model, algorithm, tolerance, max_iterations, lookahead,
+                                     singularity_weight, singularity_margin))
         if start is not None:
             ts.start.CopyFrom(_state(start, "start"))
         return TrackSession(self._stub, ts, [v.name for v in model.variables], self._metadata, timeout)

@@ -227,6 +227,10 @@ void section_settings(std::ostream& out, const Page& p) {
     row("tolerance", num_or_na(o.tolerance));
     row("max iterations per step", std::to_string(o.max_iterations));
     row("lookahead (steps optimised together)", horizon_text(o.lookahead, p.steps));
+    row("singularity margin",
+        o.singularity_weight > 0.0
+            ? "weight " + num(o.singularity_weight) + ", margin " + num(o.singularity_margin) + " rad"
+            : std::string("off"));
   } else {
     row("dt", num_or_na(s.dt, "s"));
     row("planner options", kNotRecorded);

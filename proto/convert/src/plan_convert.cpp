@@ -30,6 +30,8 @@ v1::PlannerOptions to_proto(const optim::PlannerOptions& o) {
   out.set_tolerance(o.tolerance);
   out.set_max_iterations(o.max_iterations);
   out.set_lookahead(o.lookahead);
+  out.set_singularity_weight(o.singularity_weight);
+  out.set_singularity_margin(o.singularity_margin);
   return out;
 }
 
@@ -80,6 +82,8 @@ Result<optim::ResolvedOptions> options_from_proto(const v1::PlannerOptions& po, 
   if (po.has_tolerance()) o.tolerance = po.tolerance();
   if (po.has_max_iterations()) o.max_iterations = po.max_iterations();
   if (po.has_lookahead()) o.lookahead = po.lookahead();
+  if (po.has_singularity_weight()) o.singularity_weight = po.singularity_weight();
+  if (po.has_singularity_margin()) o.singularity_margin = po.singularity_margin();
   auto resolved = optim::resolve(o, model, start);
   if (!resolved) return within(std::move(resolved).error(), field);
   return resolved;

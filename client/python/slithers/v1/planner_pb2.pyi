@@ -166,7 +166,7 @@ class PlanResponse(_message.Message):
     def __init__(self, step: _Optional[_Union[StepResult, _Mapping]] = ..., batch: _Optional[_Union[StepBatch, _Mapping]] = ..., summary: _Optional[_Union[Summary, _Mapping]] = ...) -> None: ...
 
 class PlannerOptions(_message.Message):
-    __slots__ = ["algorithm", "dt", "error_model", "lambda_e", "lambda_j", "lambda_p", "lambda_v", "lookahead", "max_iterations", "posture", "tolerance"]
+    __slots__ = ["algorithm", "dt", "error_model", "lambda_e", "lambda_j", "lambda_p", "lambda_v", "lookahead", "max_iterations", "posture", "singularity_margin", "singularity_weight", "tolerance"]
     ALGORITHM_FIELD_NUMBER: _ClassVar[int]
     DT_FIELD_NUMBER: _ClassVar[int]
     ERROR_MODEL_FIELD_NUMBER: _ClassVar[int]
@@ -177,6 +177,8 @@ class PlannerOptions(_message.Message):
     LOOKAHEAD_FIELD_NUMBER: _ClassVar[int]
     MAX_ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     POSTURE_FIELD_NUMBER: _ClassVar[int]
+    SINGULARITY_MARGIN_FIELD_NUMBER: _ClassVar[int]
+    SINGULARITY_WEIGHT_FIELD_NUMBER: _ClassVar[int]
     TOLERANCE_FIELD_NUMBER: _ClassVar[int]
     algorithm: Algorithm
     dt: float
@@ -188,8 +190,10 @@ class PlannerOptions(_message.Message):
     lookahead: int
     max_iterations: int
     posture: _containers.RepeatedScalarFieldContainer[float]
+    singularity_margin: float
+    singularity_weight: float
     tolerance: float
-    def __init__(self, dt: _Optional[float] = ..., lambda_e: _Optional[_Iterable[float]] = ..., lambda_v: _Optional[_Iterable[float]] = ..., lambda_p: _Optional[_Iterable[float]] = ..., posture: _Optional[_Iterable[float]] = ..., lambda_j: _Optional[float] = ..., error_model: _Optional[_Union[ErrorModel, str]] = ..., algorithm: _Optional[_Union[Algorithm, str]] = ..., tolerance: _Optional[float] = ..., max_iterations: _Optional[int] = ..., lookahead: _Optional[int] = ...) -> None: ...
+    def __init__(self, dt: _Optional[float] = ..., lambda_e: _Optional[_Iterable[float]] = ..., lambda_v: _Optional[_Iterable[float]] = ..., lambda_p: _Optional[_Iterable[float]] = ..., posture: _Optional[_Iterable[float]] = ..., lambda_j: _Optional[float] = ..., error_model: _Optional[_Union[ErrorModel, str]] = ..., algorithm: _Optional[_Union[Algorithm, str]] = ..., tolerance: _Optional[float] = ..., max_iterations: _Optional[int] = ..., lookahead: _Optional[int] = ..., singularity_weight: _Optional[float] = ..., singularity_margin: _Optional[float] = ...) -> None: ...
 
 class Pose(_message.Message):
     __slots__ = ["orientation", "position"]
