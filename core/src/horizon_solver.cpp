@@ -190,19 +190,22 @@ class Horizon {
         nz_(nx_ + n_),
         st_(static_cast<std::size_t>(M_)) {}
 
-  HorizonSolution run(const HorizonSolution& warm) {
+  HorizonSolution run(const HorizonSolution& warm, const HorizonSolution* alternative) {
     HorizonSolution out;
-    std::vector<VecN> U(static_cast<std::size_t>(M_));
-    std::vector<lie::Vec6> Y(static_cast<std::size_t>(M_), lie::Vec6::Zero());
-    for (int i = 0; i < M_; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
-        U[k] = warm.u[k];
-      else  // the greedy step's warm start, held over the stages
-        U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
-      if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
+    std::vector<VecN> U;
+    std::vector<lie::Vec6> Y;
+    start_from(warm, U, Y);
+    if (alternative != nullptr) {
+      // Two warm starts: the one with the lower exact objective Phi (after projection).
+      std::vector<VecN> Ua;
+      std::vector<lie::Vec6> Ya;
+      start_from(*alternative, Ua, Ya);
+      if (merit(Ua, nullptr) < merit(U, nullptr)) {
+        U.swap(Ua);
+        Y.swap(Ya);
+      }
+      project(U);  // the boxes of the chosen U
     }
-    project(U);
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
     const double plan_scale = kRho * std::max(p_.plan_tolerance, p_.tolerance) * p_.weights.minCoeff();
     const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
@@ -254,6 +257,22 @@ class Horizon {
     out.u = std::move(U);
     out.y = std::move(Y);
     return out;
+  }
+
+  /// U and Y of a warm start (missing or invalid stages: the greedy step's warm start, held over
+  /// the stages; multipliers 0), projected on the chained boxes.
+  void start_from(const HorizonSolution& warm, std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
+    U.assign(static_cast<std::size_t>(M_), VecN());
+    Y.assign(static_cast<std::size_t>(M_), lie::Vec6::Zero());
+    for (int i = 0; i < M_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
+        U[k] = warm.u[k];
+      else  // the greedy step's warm start, held over the stages
+        U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
+      if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
+    }
+    project(U);
   }
 
   /// Phi(U) (exact) or its augmented form with multipliers Y.
@@ -838,7 +857,9 @@ class Horizon {
 
 }  // namespace
 
-HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm) { return Horizon(p).run(warm); }
+HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm, const HorizonSolution* alternative) {
+  return Horizon(p).run(warm, alternative);
+}
 
 double horizon_objective(const HorizonProblem& p, const std::vector<VecN>& U) { return Horizon(p).merit(U, nullptr); }
 

@@ -72,7 +72,10 @@ struct HorizonSolution {
 /// are filled from the history). Method (horizon_solver.cpp): an augmented Lagrangian of the exact
 /// penalty on each stage's pose term, whose inner problems are solved by a projected Gauss-Newton
 /// iteration whose Newton systems are solved by a Riccati recursion over the stages.
-HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm);
+/// `alternative`, if given, is a second warm start: the solve starts from the one of the two with
+/// the lower objective Phi (after projection on the chained boxes).
+HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm,
+                              const HorizonSolution* alternative = nullptr);
 
 /// The objective of the lookahead problem at U (for tests and diagnostics): sum_i f_i + ||W e_i||.
 double horizon_objective(const HorizonProblem& p, const std::vector<VecN>& U);

@@ -46,6 +46,8 @@ struct StepPlanner::Impl {
   detail::StepBox box_;
   /// Lookahead: the last horizon's plan and multipliers (stage 0 applied), the next warm start.
   detail::HorizonSolution plan;
+  /// The last step's warm start when it was the plan before it shifted (else empty).
+  detail::HorizonSolution last_shift;
   detail::HorizonProblem horizon;
   /// The state the next step starts from was outside its bounds (start or measured state).
   std::vector<StateExcess> pending_excess;
@@ -126,7 +128,29 @@ struct StepPlanner::Impl {
         warm.y.push_back(greedy.multiplier);
       }
     }
-    plan = detail::solve_horizon(hp, warm);
+    // A second warm start: the shifted plan plus the correction the last solve made to its own
+    // shifted warm start (stage by stage), i.e. the plan extrapolated in time at a fixed place in
+    // the horizon. Where the plan is stationary in time the correction is 0; where it is
+    // stationary relative to the horizon (its end shaped by the horizon's end), the shift is what
+    // the last solve undid and this is the last plan unshifted. The solve starts from whichever of
+    // the two has the lower objective.
+    detail::HorizonSolution alt;
+    const bool have_alt = !last_shift.u.empty() && last_shift.u.size() == warm.u.size() &&
+                          plan.u.size() == warm.u.size() && plan.y.size() == warm.y.size() &&
+                          plan.status == StepStatus::kConverged;
+    if (have_alt) {
+      alt = warm;
+      for (std::size_t i = 0; i < alt.u.size(); ++i) {
+        alt.u[i] += plan.u[i] - last_shift.u[i];
+        alt.y[i] += plan.y[i] - last_shift.y[i];
+        if (alt.y[i].norm() > 1.0) alt.y[i].normalize();
+      }
+    }
+    if (!plan.u.empty())
+      last_shift = warm;
+    else
+      last_shift = {};
+    plan = detail::solve_horizon(hp, warm, have_alt ? &alt : nullptr);
     detail::SolveOutcome out;
     out.u = plan.u.front();
     out.multiplier = plan.y.front();
@@ -196,6 +220,7 @@ struct StepPlanner::Impl {
     } else {
       plan.u.clear();
       plan.y.clear();
+      last_shift = {};
       // Warm start: linear extrapolation of the history.
       const VecN u0 = p.clamp(2.0 * u1 - u2);
       sol = options.algorithm == Algorithm::kNewton
