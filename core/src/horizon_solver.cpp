@@ -452,7 +452,7 @@ class Horizon {
       // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
       // = T Exp(Ad(T^-1 base) xi).
       const lie::Mat6 Cx = E * (st.kin.world_T_ee.inverse() * base).adjoint();
-      Cu.noalias() = E * st.kin.J_body;
+      Cu.noalias() = E.lazyProduct(st.kin.J_body);
       st.c = c;
       st.Cx = Cx;
       st.Cu = Cu;
@@ -482,10 +482,10 @@ class Horizon {
       st.l.head(nxi_).noalias() = Cxr.transpose() * gt;
       st.l.tail(n_).noalias() = Cu.transpose() * gt;
       st.L.setZero(nz_, nz_);
-      st.L.topLeftCorner(nxi_, nxi_).noalias() = hc * (Cxr.transpose() * Cxr);
-      st.L.topRightCorner(nxi_, n_).noalias() = hc * (Cxr.transpose() * Cu);
+      st.L.topLeftCorner(nxi_, nxi_).noalias() = hc * Cxr.transpose().lazyProduct(Cxr);
+      st.L.topRightCorner(nxi_, n_).noalias() = hc * Cxr.transpose().lazyProduct(Cu);
       st.L.bottomLeftCorner(n_, nxi_) = st.L.topRightCorner(nxi_, n_).transpose();
-      st.L.bottomRightCorner(n_, n_).noalias() = hc * (Cu.transpose() * Cu);
+      st.L.bottomRightCorner(n_, n_).noalias() = hc * Cu.transpose().lazyProduct(Cu);
       st.quadratic = quadratic;
       st.gc = gc;
       st.cols.resize(6, 6 + n_);
@@ -532,7 +532,7 @@ class Horizon {
   /// (with jerk, h_2's base part -> 0 too: h_3 holds the joints only).
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
-    Y.leftCols(nxi_).noalias() = P.leftCols(nxi_) * Axi_r(st);
+    Y.leftCols(nxi_).noalias() = P.leftCols(nxi_).lazyProduct(Axi_r(st));
     Y.middleCols(nxi_, n_) = P.middleCols(nxi_ + n_, n_);
     if (nh_ == 3) {
       Y.middleCols(nxi_ + n_, nb_).setZero();
@@ -544,20 +544,20 @@ class Horizon {
   }
   /// Y = P B: P_xi' Bxi + P_h1'.
   void B_u(const MatX& P, const Stage& st, MatX& Y) const {
-    Y.noalias() = P.leftCols(nxi_) * Bxi_r(st);
+    Y.noalias() = P.leftCols(nxi_).lazyProduct(Bxi_r(st));
     Y += P.middleCols(nxi_, n_);
   }
   /// Z += A^T Y, Z += B^T Y (Y over x' rows), without temporaries of Z's size.
   template <class Mat, class Out>
   void add_At(const Stage& st, const Mat& Y, Out& Z) const {
-    Z.topRows(nxi_).noalias() += Axi_r(st).transpose() * Y.topRows(nxi_);
+    Z.topRows(nxi_).noalias() += Axi_r(st).transpose().lazyProduct(Y.topRows(nxi_));
     Z.middleRows(nxi_, n_) += Y.middleRows(nxi_ + n_, n_);
     if (nh_ == 3) Z.middleRows(nxi_ + n_ + nb_, n_ - nb_) += Y.middleRows(nxi_ + 2 * n_, n_ - nb_);
   }
   template <class Mat, class Out>
   void add_Bt(const Stage& st, const Mat& Y, Out& Z) const {
     Z += Y.middleRows(nxi_, n_);
-    Z.noalias() += Bxi_r(st).transpose() * Y.topRows(nxi_);
+    Z.noalias() += Bxi_r(st).transpose().lazyProduct(Y.topRows(nxi_));
   }
 
   /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
