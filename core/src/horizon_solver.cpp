@@ -69,6 +69,24 @@
 //    greedy step (before the state was cut to 27: ~10 % less per step). Profile (manual timers,
 //    step_stats lookahead, N = 10, before that): backward() 62 % of the solver's time (11 % of it
 //    in passes that failed), linearize() 17 %, the line search 15 %, gradient() 4 %, forward() 2 %.
+//    Since the planner's second warm start (planner.cpp, the shifted plan plus the last solve's
+//    own correction): median 4-9 iterations per steady step, ~55-60 us each (step_stats lookahead,
+//    N = 10: median step time 50-52x greedy's, largest 70x). Where a steady step's iterations go
+//    now: 2-4 Gauss-Newton iterations, as the pass with the second-order terms fails (after a
+//    multiplier update that moved a later stage's y by ~0.1-0.5, or at a stage in the norm's
+//    linear region, where the costate's bracket term has |gc| = 1), converging linearly (step
+//    length ~0.75x per iteration), then 2-3 quadratic ones; stage 0's pose error is below
+//    `tolerance` after ~5, the rest bring its step below plan_tolerance. Tried and left there:
+//    a second-order correction of the full step with the same factorisations (one vector pass
+//    each way; tried always or only where the full step fails Armijo): more time, no fewer
+//    iterations, and steady errors up by orders of magnitude on the horizontal helices; a
+//    shift of the Hessian with the second-order terms before dropping them (1/16 .. 1, 10 x the
+//    input Hessian's diagonal): no fewer iterations, slower; a per-stage fallback (continue the
+//    failed pass without the terms from the failing stage down): -3 % time, but the H lim jump
+//    RMSE ratio 0.475 -> 0.522 and NH horizontal helix dt 0.2 0.017 -> 0.046. Profile (perf,
+//    the same benchmark): backward() 52 % (SYRK, TRSM of the free block's solve and the cost-to-
+//    go update the most of it), the merit's rollouts 23 % (start transients' line searches
+//    included), linearize() 15 %.
 
 #include "horizon_solver.hpp"
 
