@@ -86,7 +86,13 @@
 //    RMSE ratio 0.475 -> 0.522 and NH horizontal helix dt 0.2 0.017 -> 0.046. Profile (perf,
 //    the same benchmark): backward() 52 % (SYRK, TRSM of the free block's solve and the cost-to-
 //    go update the most of it), the merit's rollouts 23 % (start transients' line searches
-//    included), linearize() 15 %.
+//    included), linearize() 15 %. The start transients (p99: the first steps run to
+//    max_iterations) crawl: stage 0's Newton step is 3-17 rad (the pose term in the norm's linear
+//    region, |c| ~ 18), scaled to the trust radius and then cut ~16x by the line search, so the
+//    merit falls ~0.5 % in 200 iterations. Tried and left: Levenberg-Marquardt in place of that
+//    scaling (the step recomputed with a shift of the input Hessians from |g| / radius, x4 per
+//    try, up to 4-8 tries): p99 on the differential-drive paper paths 4.5 -> 1.5-2 ms, none on
+//    the holonomic ones, and jump / sprint RMSE ratios 0.47 -> 0.52-0.59 / 0.07 -> 0.32-0.41.
 
 #include "horizon_solver.hpp"
 
