@@ -69,6 +69,30 @@
 //    greedy step (before the state was cut to 27: ~10 % less per step). Profile (manual timers,
 //    step_stats lookahead, N = 10, before that): backward() 62 % of the solver's time (11 % of it
 //    in passes that failed), linearize() 17 %, the line search 15 %, gradient() 4 %, forward() 2 %.
+//    Since the planner's second warm start (planner.cpp, the shifted plan plus the last solve's
+//    own correction): median 4-9 iterations per steady step, ~55-60 us each (step_stats lookahead,
+//    N = 10: median step time 50-52x greedy's, largest 70x). Where a steady step's iterations go
+//    now: 2-4 Gauss-Newton iterations, as the pass with the second-order terms fails (after a
+//    multiplier update that moved a later stage's y by ~0.1-0.5, or at a stage in the norm's
+//    linear region, where the costate's bracket term has |gc| = 1), converging linearly (step
+//    length ~0.75x per iteration), then 2-3 quadratic ones; stage 0's pose error is below
+//    `tolerance` after ~5, the rest bring its step below plan_tolerance. Tried and left there:
+//    a second-order correction of the full step with the same factorisations (one vector pass
+//    each way; tried always or only where the full step fails Armijo): more time, no fewer
+//    iterations, and steady errors up by orders of magnitude on the horizontal helices; a
+//    shift of the Hessian with the second-order terms before dropping them (1/16 .. 1, 10 x the
+//    input Hessian's diagonal): no fewer iterations, slower; a per-stage fallback (continue the
+//    failed pass without the terms from the failing stage down): -3 % time, but the H lim jump
+//    RMSE ratio 0.475 -> 0.522 and NH horizontal helix dt 0.2 0.017 -> 0.046. Profile (perf,
+//    the same benchmark): backward() 52 % (SYRK, TRSM of the free block's solve and the cost-to-
+//    go update the most of it), the merit's rollouts 23 % (start transients' line searches
+//    included), linearize() 15 %. The start transients (p99: the first steps run to
+//    max_iterations) crawl: stage 0's Newton step is 3-17 rad (the pose term in the norm's linear
+//    region, |c| ~ 18), scaled to the trust radius and then cut ~16x by the line search, so the
+//    merit falls ~0.5 % in 200 iterations. Tried and left: Levenberg-Marquardt in place of that
+//    scaling (the step recomputed with a shift of the input Hessians from |g| / radius, x4 per
+//    try, up to 4-8 tries): p99 on the differential-drive paper paths 4.5 -> 1.5-2 ms, none on
+//    the holonomic ones, and jump / sprint RMSE ratios 0.47 -> 0.52-0.59 / 0.07 -> 0.32-0.41.
 
 #include "horizon_solver.hpp"
 
@@ -190,19 +214,22 @@ class Horizon {
         nz_(nx_ + n_),
         st_(static_cast<std::size_t>(M_)) {}
 
-  HorizonSolution run(const HorizonSolution& warm) {
+  HorizonSolution run(const HorizonSolution& warm, const HorizonSolution* alternative) {
     HorizonSolution out;
-    std::vector<VecN> U(static_cast<std::size_t>(M_));
-    std::vector<lie::Vec6> Y(static_cast<std::size_t>(M_), lie::Vec6::Zero());
-    for (int i = 0; i < M_; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
-        U[k] = warm.u[k];
-      else  // the greedy step's warm start, held over the stages
-        U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
-      if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
+    std::vector<VecN> U;
+    std::vector<lie::Vec6> Y;
+    start_from(warm, U, Y);
+    if (alternative != nullptr) {
+      // Two warm starts: the one with the lower exact objective Phi (after projection).
+      std::vector<VecN> Ua;
+      std::vector<lie::Vec6> Ya;
+      start_from(*alternative, Ua, Ya);
+      if (merit(Ua, nullptr) < merit(U, nullptr)) {
+        U.swap(Ua);
+        Y.swap(Ya);
+      }
+      project(U);  // the boxes of the chosen U
     }
-    project(U);
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
     const double plan_scale = kRho * std::max(p_.plan_tolerance, p_.tolerance) * p_.weights.minCoeff();
     const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
@@ -254,6 +281,22 @@ class Horizon {
     out.u = std::move(U);
     out.y = std::move(Y);
     return out;
+  }
+
+  /// U and Y of a warm start (missing or invalid stages: the greedy step's warm start, held over
+  /// the stages; multipliers 0), projected on the chained boxes.
+  void start_from(const HorizonSolution& warm, std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
+    U.assign(static_cast<std::size_t>(M_), VecN());
+    Y.assign(static_cast<std::size_t>(M_), lie::Vec6::Zero());
+    for (int i = 0; i < M_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (k < warm.u.size() && warm.u[k].size() == n_ && warm.u[k].allFinite())
+        U[k] = warm.u[k];
+      else  // the greedy step's warm start, held over the stages
+        U[k] = i == 0 ? VecN(2.0 * p_.u1 - p_.u2) : U[k - 1];
+      if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
+    }
+    project(U);
   }
 
   /// Phi(U) (exact) or its augmented form with multipliers Y.
@@ -433,7 +476,7 @@ class Horizon {
       // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
       // = T Exp(Ad(T^-1 base) xi).
       const lie::Mat6 Cx = E * (st.kin.world_T_ee.inverse() * base).adjoint();
-      Cu.noalias() = E * st.kin.J_body;
+      Cu.noalias() = E.lazyProduct(st.kin.J_body);
       st.c = c;
       st.Cx = Cx;
       st.Cu = Cu;
@@ -463,10 +506,10 @@ class Horizon {
       st.l.head(nxi_).noalias() = Cxr.transpose() * gt;
       st.l.tail(n_).noalias() = Cu.transpose() * gt;
       st.L.setZero(nz_, nz_);
-      st.L.topLeftCorner(nxi_, nxi_).noalias() = hc * (Cxr.transpose() * Cxr);
-      st.L.topRightCorner(nxi_, n_).noalias() = hc * (Cxr.transpose() * Cu);
+      st.L.topLeftCorner(nxi_, nxi_).noalias() = hc * Cxr.transpose().lazyProduct(Cxr);
+      st.L.topRightCorner(nxi_, n_).noalias() = hc * Cxr.transpose().lazyProduct(Cu);
       st.L.bottomLeftCorner(n_, nxi_) = st.L.topRightCorner(nxi_, n_).transpose();
-      st.L.bottomRightCorner(n_, n_).noalias() = hc * (Cu.transpose() * Cu);
+      st.L.bottomRightCorner(n_, n_).noalias() = hc * Cu.transpose().lazyProduct(Cu);
       st.quadratic = quadratic;
       st.gc = gc;
       st.cols.resize(6, 6 + n_);
@@ -513,7 +556,7 @@ class Horizon {
   /// (with jerk, h_2's base part -> 0 too: h_3 holds the joints only).
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
-    Y.leftCols(nxi_).noalias() = P.leftCols(nxi_) * Axi_r(st);
+    Y.leftCols(nxi_).noalias() = P.leftCols(nxi_).lazyProduct(Axi_r(st));
     Y.middleCols(nxi_, n_) = P.middleCols(nxi_ + n_, n_);
     if (nh_ == 3) {
       Y.middleCols(nxi_ + n_, nb_).setZero();
@@ -525,20 +568,20 @@ class Horizon {
   }
   /// Y = P B: P_xi' Bxi + P_h1'.
   void B_u(const MatX& P, const Stage& st, MatX& Y) const {
-    Y.noalias() = P.leftCols(nxi_) * Bxi_r(st);
+    Y.noalias() = P.leftCols(nxi_).lazyProduct(Bxi_r(st));
     Y += P.middleCols(nxi_, n_);
   }
   /// Z += A^T Y, Z += B^T Y (Y over x' rows), without temporaries of Z's size.
   template <class Mat, class Out>
   void add_At(const Stage& st, const Mat& Y, Out& Z) const {
-    Z.topRows(nxi_).noalias() += Axi_r(st).transpose() * Y.topRows(nxi_);
+    Z.topRows(nxi_).noalias() += Axi_r(st).transpose().lazyProduct(Y.topRows(nxi_));
     Z.middleRows(nxi_, n_) += Y.middleRows(nxi_ + n_, n_);
     if (nh_ == 3) Z.middleRows(nxi_ + n_ + nb_, n_ - nb_) += Y.middleRows(nxi_ + 2 * n_, n_ - nb_);
   }
   template <class Mat, class Out>
   void add_Bt(const Stage& st, const Mat& Y, Out& Z) const {
     Z += Y.middleRows(nxi_, n_);
-    Z.noalias() += Bxi_r(st).transpose() * Y.topRows(nxi_);
+    Z.noalias() += Bxi_r(st).transpose().lazyProduct(Y.topRows(nxi_));
   }
 
   /// Gradient of the (augmented) merit in U, by the adjoint of the linearised dynamics.
@@ -838,7 +881,9 @@ class Horizon {
 
 }  // namespace
 
-HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm) { return Horizon(p).run(warm); }
+HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm, const HorizonSolution* alternative) {
+  return Horizon(p).run(warm, alternative);
+}
 
 double horizon_objective(const HorizonProblem& p, const std::vector<VecN>& U) { return Horizon(p).merit(U, nullptr); }
 
