@@ -44,7 +44,7 @@ Status validate(const State& s, const model::RobotModel& model) {
   const lie::Mat3& R = s.world_T_base.rotation();
   if (!R.allFinite() || !s.world_T_base.translation().allFinite()) return invalid_field("base_pose", "must be finite");
   if (const double far = s.world_T_base.translation().cwiseAbs().maxCoeff(); far > kMaxStateMagnitude) {
-    return invalid_field("base_pose", fmt::format("translation {} m from the origin along an axis: at most {} accepted",
+    return invalid_field("base_pose", fmt::format("translation {:g} m from the origin along an axis: at most {:g} accepted",
                                                   far, kMaxStateMagnitude));
   }
   if ((R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
@@ -61,7 +61,7 @@ Status validate(const State& s, const model::RobotModel& model) {
     if (std::abs(s.u(i)) > kMaxStateMagnitude) {
       std::string field = fmt::format("u[{}]", i);
       return Error{Code::kInvalidArgument,
-                   fmt::format("{} ({}): {} is not a plausible state (|value| at most {} accepted)", field,
+                   fmt::format("{} ({}): {:g} is not a plausible state (|value| at most {:g} accepted)", field,
                                model.variables[static_cast<std::size_t>(i)].name, s.u(i), kMaxStateMagnitude),
                    std::move(field)};
     }
