@@ -20,6 +20,9 @@
 //                                            whole-path position RMSE and largest error of
 //                                            each, bound violations, steady largest error
 //
+//   step_stats lookahead [--lookahead-iterations K]   the same with the lookahead planner's
+//                                            max_iterations at K (greedy keeps the default)
+//
 // --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
 // --singularity W plans with PlannerOptions::singularity_weight W (paper and random modes).
 // With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
@@ -51,6 +54,8 @@ namespace {
 using namespace slithers;
 
 bool g_sl2qp = false;  // --sl2qp: PlannerOptions::exact_penalty_subproblem
+/// --lookahead-iterations K: the lookahead planner's iteration cap per step (0: the default).
+int g_lookahead_iterations = 0;
 double g_singularity_weight = -1.0;  // --singularity W: PlannerOptions::singularity_weight (< 0: default)
 
 double quantile(std::vector<double> v, double q) {
@@ -281,6 +286,7 @@ int run_lookahead(int lookahead, int repeat) {
                            optim::PlannerOptions opt, const optim::State& start) {
     const RunStats g = run_stats(m, path, opt, start, repeat);
     opt.lookahead = lookahead;
+    if (g_lookahead_iterations > 0) opt.max_iterations = g_lookahead_iterations;
     const RunStats l = run_stats(m, path, opt, start, repeat);
     ratios.push_back(l.median_us / g.median_us);
     row(robot, name, dt, g, l);
@@ -319,6 +325,8 @@ int main(int argc, char** argv) {
     } else if (a == "--lookahead" && i + 1 < argc) {
       lookahead = std::max(1, std::atoi(argv[++i]));
       lookahead_given = true;
+    } else if (a == "--lookahead-iterations" && i + 1 < argc) {
+      g_lookahead_iterations = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--singularity" && i + 1 < argc) {
       g_singularity_weight = std::atof(argv[++i]);
     } else if (a == "--sl2qp") {
@@ -326,13 +334,13 @@ int main(int argc, char** argv) {
     } else if (a == "--dump") {
       dump = true;
     } else {
-      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
+      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
       return 2;
     }
   }
   if (mode == "paper") return run_paper(repeat, dump);
   if (mode == "random") return run_random(cases, repeat, dump, lookahead_given ? lookahead : 1);
   if (mode == "lookahead") return run_lookahead(lookahead, repeat);
-  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--dump]\n");
+  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
   return 2;
 }
