@@ -15,7 +15,12 @@
 // are on mobile bases: the greedy plan resolves
 // the redundancy (base + arm, or 7 joints) by its own motion and posture terms, not as the
 // generating trajectory does, and its posture later meets a joint limit that the generator's
-// never reaches (the misses do not fall after 3 s). Lookahead 10 gives 91.3 %. Until 2026-12-18 a
+// never reaches (the misses do not fall after 3 s). Lookahead 10 gives 91.3 %. Neither a
+// stiffer pose weight nor a margin helps (2026-12-23, same 60 cases): lambda_e = 100 turns 96 of
+// the 100 misses with no bound active into misses at a bound (86.95 % overall; they are where
+// the exact penalty prefers a residual to following the goal into an ill-conditioned posture);
+// the singularity margin at weight 1, 10, 30, 100 gives 88.6, 87.8, 86.9, 84.3 %; soft joint
+// position bounds 5-20 % inside the limits (weight 1-100) give 88.7-90.5 %. Until 2026-12-18 a
 // fixed base also started up to 10 cm from the base pose its path was made from, so its paths
 // were not reachable (78.8 % overall; the fixed-base cases' steps after 1 s 68.2 % -> 97.0 %).
 // Since the default solver's penalty Newton step uses a finite-difference Hessian, none of the
