@@ -103,6 +103,10 @@ struct PlannerOptions {
   /// by one. The horizon is the goals the planner is given ahead of this one (StepPlanner::step's
   /// preview, the rest of the path in run()): it shrinks near the end of a path. A horizon of one
   /// goal is the greedy step. Needs algorithm kNewton (planner.hpp "Lookahead").
+  /// Default 1, by measurement (README "Why the default is 1"; step_stats lookahead): where the
+  /// goals are reachable the greedy step is exact and lookahead only lowers the start transient's
+  /// RMSE (0.89-1.00x at N = 3..10), at 15x (N = 3) to 50x (N = 10) the time per step; it pays
+  /// at jumps (N = 5: <= 0.6x greedy's RMSE) and on paths faster than the base (N = 10: <= 0.07x).
   int lookahead = 1;
 };
 
