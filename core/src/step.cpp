@@ -50,21 +50,17 @@ Status validate(const State& s, const model::RobotModel& model) {
   if ((R.transpose() * R - lie::Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0.0)
     return invalid_field("base_pose", "rotation is not orthonormal");
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(s.u(i))) {
-      // "u[3] (wrist_2): ...": the variable's name follows the field path.
-      std::string field = fmt::format("u[{}]", i);
-      return Error{Code::kInvalidArgument,
-                   fmt::format("{} ({}): must be finite, got {}", field,
-                               model.variables[static_cast<std::size_t>(i)].name, s.u(i)),
-                   std::move(field)};
-    }
-    if (std::abs(s.u(i)) > kMaxStateMagnitude) {
-      std::string field = fmt::format("u[{}]", i);
-      return Error{Code::kInvalidArgument,
-                   fmt::format("{} ({}): {:g} is not a plausible state (|value| at most {:g} accepted)", field,
-                               model.variables[static_cast<std::size_t>(i)].name, s.u(i), kMaxStateMagnitude),
-                   std::move(field)};
-    }
+    const double x = s.u(i);
+    if (std::isfinite(x) && std::abs(x) <= kMaxStateMagnitude) continue;
+    // "u[3] (wrist_2): ...": the variable's name follows the field path.
+    std::string field = fmt::format("u[{}]", i);
+    const std::string what = std::isfinite(x)
+                                 ? fmt::format("{:g} is not a plausible state (|value| at most {:g} accepted)", x,
+                                               kMaxStateMagnitude)
+                                 : fmt::format("must be finite, got {}", x);
+    return Error{Code::kInvalidArgument,
+                 fmt::format("{} ({}): {}", field, model.variables[static_cast<std::size_t>(i)].name, what),
+                 std::move(field)};
   }
   return {};
 }

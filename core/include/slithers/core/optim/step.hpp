@@ -25,8 +25,8 @@ State zero_state(const model::RobotModel& model);
 /// is noisy, and a robot at its velocity bound reads slightly beyond it. The planner moves back
 /// inside as fast as the rate bounds allow (its per-step box, StepPlanner) and flags the step (StepResult::start_outside).
 /// A magnitude above kMaxStateMagnitude (base translation or any variable) is not noise but a
-/// units or encoding error, and would overflow the plan (a base velocity of 1e198 m/s integrates
-/// to an infinite pose): it is rejected.
+/// units or encoding error, and would overflow the plan (a base turn rate of 6e197 rad/s
+/// integrates to a non-finite pose): it is rejected.
 Status validate(const State& state, const model::RobotModel& model);
 /// Largest |value| validate() accepts in a state (m, rad, m/s, rad/s).
 inline constexpr double kMaxStateMagnitude = 1e6;
