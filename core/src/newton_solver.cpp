@@ -94,6 +94,20 @@ class Solver : SqpSolverBase {
         u = p_.clamp(u + d);
         continue;
       }
+      // A fixed radius. Tried and left (issue 13's p99 target; step_stats paper --repeat 3,
+      // step_stats random, full ctest): a penalty-step radius that doubles after clipped steps
+      // accepted whole (up to 0.8, as in sl2qp_solver.cpp; SQP steps keep kTrustRadius) with the
+      // finite-difference Hessian after 6 penalty iterations instead of 16. On the paper runs the
+      // slowest step fell from 110-440 us to 80-190 us and p99 misses of 100 us from 4 to 3
+      // (NH sine 0.2 223 -> 128, H vertical helix 0.2 246 -> 136, H sine 0.2 203 -> 129 us),
+      // the random robots' slowest from 2.1 to 0.53 ms, with the same RMSE and convergence. But the
+      // start transient then ends in another basin of phi in other cases: the imported URDF Husky
+      // (tests/urdf) ends its second step best-effort 16 cm from a reachable goal that the fixed
+      // radius reaches exactly, and at the UR5e's wrist singularity two models equal to rounding
+      // plan different wrist spins (tests/python). The radius capped at 0.4 or 0.6 instead takes
+      // the differential-drive horizontal helix at dt 0.2 to a branch with a steady jerk of 145
+      // rad/s^3; the Hessian switch at 6 alone, the holonomic vertical helix at dt 0.2 to one of
+      // 5.45 (limit 5). A wider radius needs a safeguard against leaving the exact regime's basin.
       if (len > kTrustRadius) {
         d *= kTrustRadius / len;
         slope *= kTrustRadius / len;
