@@ -1,5 +1,6 @@
 #include "singularity.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -76,6 +77,19 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   const Mat6N B = Js;
   Js.bottomRows<3>() *= inv_length;
   const int r = std::min(6, nj);  // the singular values that can vanish
+  // Every one of them above the margin (the usual case away from a singularity) iff the Gram
+  // matrix of the smaller side less margin^2 I is positive definite: one Cholesky of at most 6 x 6
+  // instead of an SVD (the same plans). Measured with the margin at weight 1000, against the SVD
+  // alone in the same session: step_stats random --singularity 1000, median step 63 -> 43 us,
+  // p90 533 -> 375 us, iteration histogram identical; on the paper runs (step_stats paper
+  // --singularity 1000 --repeat 3) no change, as their arms sit at the margin, where the SVD
+  // (62 % of the time there, perf) is still needed.
+  {
+    using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
+    Gram gram = nj <= 6 ? Gram(Js.transpose() * Js) : Gram(Js * Js.transpose());
+    gram.diagonal().array() -= margin * margin;
+    if (Eigen::LLT<Gram>(gram).info() == Eigen::Success) return 0.0;
+  }
   const bool derivatives = grad != nullptr || gn != nullptr;
   Eigen::JacobiSVD<Mat6N> svd;
   svd.compute(Js, derivatives ? Eigen::ComputeFullU | Eigen::ComputeFullV : 0);

@@ -5,6 +5,7 @@
 // same check fails, so that it tests the margin and not the paths.
 
 #include <gtest/gtest.h>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -80,6 +81,40 @@ TEST(SingularityMeasure, GradientMatchesCentralDifferencesOnRandomArms) {
     }
   }
   EXPECT_GT(prismatic_arms, 0);  // the draw covers prismatic joints
+}
+
+TEST(SingularityMargin, CostIsTheHingeOfEverySingularValueOnEitherSideOfTheMargin) {
+  // cost() skips its SVD when a Cholesky shows every singular value above the margin (the Gram
+  // matrix of the smaller side: J^T J for up to 6 joints, J J^T above). Against an SVD of its
+  // own here, with margins just below and just above each arm's singular values, so a skip
+  // that drops an active term (or keeps a zero one) fails.
+  std::mt19937 rng(kSeed + 1u);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  int zero = 0, active = 0;
+  for (int joints : {5, 6, 7, 8}) {
+    for (int k = 0; k < 10; ++k) {
+      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kFixed, joints);
+      kinematics::VecN q(joints);
+      for (int i = 0; i < joints; ++i) q(i) = 0.5 * angle(rng);
+      optim::detail::SingularityMargin margin;
+      margin.weight = 3.0;
+      margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
+      Eigen::MatrixXd Js = arm_body_jacobian(m, q);
+      Js.bottomRows<3>() *= margin.inv_length;
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
+      const int r = std::min(6, joints);
+      for (const double s0 : {0.999 * sv(r - 1), 1.001 * sv(r - 1), 1.001 * sv(std::max(r - 2, 0))}) {
+        margin.margin = s0;
+        double expected = 0.0;
+        for (int i = 0; i < r; ++i) expected += 0.5 * margin.weight * std::pow(std::max(s0 - sv(i), 0.0), 2);
+        const double cost = margin.cost(m, q);
+        EXPECT_NEAR(cost, expected, 1e-12 * (1.0 + expected)) << joints << " joints, arm " << k << ", margin " << s0;
+        (expected == 0.0 ? zero : active) += 1;
+      }
+    }
+  }
+  EXPECT_GT(zero, 0);
+  EXPECT_GT(active, 0);
 }
 
 TEST(SingularityMeasure, GradientNearTheUr5eWristSingularity) {
