@@ -96,18 +96,26 @@ class Solver : SqpSolverBase {
       }
       // A fixed radius. Tried and left (issue 13's p99 target; step_stats paper --repeat 3,
       // step_stats random, full ctest): a penalty-step radius that doubles after clipped steps
-      // accepted whole (up to 0.8, as in sl2qp_solver.cpp; SQP steps keep kTrustRadius) with the
-      // finite-difference Hessian after 6 penalty iterations instead of 16. On the paper runs the
-      // slowest step fell from 110-440 us to 80-190 us and p99 misses of 100 us from 4 to 3
-      // (NH sine 0.2 223 -> 128, H vertical helix 0.2 246 -> 136, H sine 0.2 203 -> 129 us),
-      // the random robots' slowest from 2.1 to 0.53 ms, with the same RMSE and convergence. But the
-      // start transient then ends in another basin of phi in other cases: the imported URDF Husky
-      // (tests/urdf) ends its second step best-effort 16 cm from a reachable goal that the fixed
-      // radius reaches exactly, and at the UR5e's wrist singularity two models equal to rounding
-      // plan different wrist spins (tests/python). The radius capped at 0.4 or 0.6 instead takes
-      // the differential-drive horizontal helix at dt 0.2 to a branch with a steady jerk of 145
-      // rad/s^3; the Hessian switch at 6 alone, the holonomic vertical helix at dt 0.2 to one of
-      // 5.45 (limit 5). A wider radius needs a safeguard against leaving the exact regime's basin.
+      // accepted whole (up to kMaxTrustRadius, as in sl2qp_solver.cpp; SQP steps keep
+      // kTrustRadius) with the finite-difference Hessian after 6 penalty iterations instead of 16.
+      // On the paper runs the slowest step fell from 110-467 us to 108-194 us and the p99 misses
+      // of 100 us from 4 to 3 (NH sine 0.2 233 -> 127, H vertical helix 0.2 254 -> 136, H sine
+      // 0.2 210 -> 129 us), a holonomic start-transient step from 18-25 to 11-15 iterations, with
+      // the same RMSE, steady errors and jerks; random robots: 88.40 % converged after 1 s (88.38),
+      // 38 steps above 16 iterations (341). It also found the active-set defect that
+      // active_set_direction() now reports (the imported URDF Husky's second step on the
+      // horizontal helix ended best-effort 16 cm from a reachable goal; fixed, 23 iterations
+      // instead of 44). Left because the start transients then take other branches where two
+      // tests show what a branch costs: with the singularity margin (weight 1000) the holonomic
+      // sine at dt 0.2 lands on wrist_2 > 0, where the margin's Gauss-Newton Hessian converges
+      // linearly (rate 0.987: steady steps at the 200-iteration cap; a finite-difference Hessian
+      // of the margin takes them to 3-4 iterations, at ~45 us each), and two UR5e models equal to
+      // rounding diverge through a wrist spin at wrist_2 = 0 (tests/python; the fixed radius
+      // keeps them within 4.4e-7 rad). Widening SQP steps too, a wide step into the constraint's
+      // curved valley was then cut 256x by the line search for 180 iterations (NH vertical helix
+      // 0.2); a cap of 0.4 or 0.6 put the NH horizontal helix at dt 0.2 on a branch with a steady
+      // jerk of 145 rad/s^3; the Hessian switch at 6 alone, the H vertical helix at dt 0.2 on one
+      // of 5.45 (limit 5).
       if (len > kTrustRadius) {
         d *= kTrustRadius / len;
         slope *= kTrustRadius / len;
