@@ -37,6 +37,8 @@ constexpr double kMaxMultiplier = 1.0 - 1e-9;
 constexpr double kStationarySlope = 1e-8;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
+/// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
+constexpr double kMarginHessianLag = 0.05;
 
 class Solver : SqpSolverBase {
  public:
@@ -50,7 +52,7 @@ class Solver : SqpSolverBase {
     for (int it = 0; it < p_.max_iterations; ++it) {
       out.iterations = it + 1;
       if (finished_at(u, out)) break;
-      GaussNewtonFactor gn;  // the singularity margin's Gauss-Newton factor: f's Hessian is diag(hf) + gn gn^T
+      GaussNewtonFactor gn;  // the singularity margin's Gauss-Newton factor (empty: its hinge is not active)
       const VecN g = p_.grad_f(u, &kin_.J_body, &gn);
       const VecN hf = p_.hess_f(u);
       const double cn = c_.norm();
@@ -58,7 +60,7 @@ class Solver : SqpSolverBase {
       double slope;  // directional derivative of phi along d
       MatN H = MatN::Zero(n_, n_);
       H.diagonal() = hf;
-      if (gn.size() > 0) H.noalias() += gn * gn.transpose();
+      add_margin_hessian(u, gn, H);
       add_constraint_curvature(y, H);
       const double gamma = augment(H);
       lie::Vec6 y_qp;
@@ -160,6 +162,34 @@ class Solver : SqpSolverBase {
 
   int penalty_run_ = 0;  // consecutive penalty iterations
 
+  /// Adds the singularity margin's Hessian where its hinge is active (gn: grad_f's Gauss-Newton
+  /// factor, empty where it is not). Not Gauss-Newton's R R^T: a hinge held active on a path
+  /// (sigma pinned just below s0) balances w (s0 - sigma) grad sigma against the other terms, and
+  /// R R^T leaves out its -w (s0 - sigma) d2 sigma, so SQP converged linearly there (rate 0.987;
+  /// the holonomic sine at dt 0.2, weight 1000: steady steps at the 200-iteration cap). The
+  /// finite-difference Hessian of the analytic gradient (SingularityMargin::hessian, one gradient
+  /// per joint) is kept while u stays within kMarginHessianLag of where it was taken. Measured
+  /// on the twelve paper runs at weight 1000 against R R^T, same session (step_stats paper
+  /// --singularity 1000 --repeat 3): most iterations of a step after 2 s 4-52 -> 3-12, iterations
+  /// of all steps -10..-63 %, the differential-drive horizontal helix at dt 0.2 on a branch with
+  /// a steady jerk of 1.7 rad/s^3 (60.8); but each step costs its Hessian: median step time
+  /// 1.0-3x (22-101 us -> 64-102 us). Taken at every iteration: the same iterations, slower.
+  /// Switched to only after 3 (or 5) iterations of a step: the median back to R R^T's on 7 runs,
+  /// but the helix at 60 rad/s^3 again (its branch is chosen in the start transient).
+  /// Used for SQP steps only: in penalty_direction()'s analytic Hessian too, it took the start
+  /// transients elsewhere (the holonomic horizontal helix at dt 0.1 no longer exact from the
+  /// start, RMSE 0 -> 0.045; the holonomic sine at dt 0.1 to the 200-iteration cap).
+  void add_margin_hessian(const VecN& u, const GaussNewtonFactor& gn, MatN& H) {
+    if (gn.size() == 0) return;
+    if (margin_H_.size() == 0 || (u - margin_u_).lpNorm<Eigen::Infinity>() > kMarginHessianLag) {
+      margin_H_ = p_.singularity.hessian(*p_.model, u);
+      margin_u_ = u;
+    }
+    H += margin_H_;
+  }
+  MatN margin_H_;  // the margin's Hessian at margin_u_ (empty until the hinge is first active)
+  VecN margin_u_;
+
   /// Equality-constrained QP step  min 1/2 d^T H d + g^T d  s.t.  c + Jc d = 0  with a primal
   /// active set on the box. Returns false when the linearised constraint cannot be met with the
   /// free variables (rank-deficient system).
@@ -215,7 +245,7 @@ class Solver : SqpSolverBase {
       const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
       H.noalias() = (Jc_.transpose() * P) / cn;
       H.diagonal() += hf;
-      if (gn.size() > 0) H.noalias() += gn * gn.transpose();
+      if (gn.size() > 0) H.noalias() += gn * gn.transpose();  // (add_margin_hessian: see there)
       add_constraint_curvature(chat, H);
     }
     if (!exact) make_positive_definite(H, p_.hdiag);

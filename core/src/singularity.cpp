@@ -111,4 +111,23 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   return value;
 }
 
+Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>
+SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const {
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
+  const int n = static_cast<int>(u.size());
+  Mat K = Mat::Zero(n, n);
+  if (!active()) return K;
+  VecN g0 = VecN::Zero(n);
+  cost(model, u, nullptr, &g0);
+  for (int j = model.num_base(); j < n; ++j) {
+    VecN up = u;
+    up(j) += 1e-7 * (1.0 + std::abs(u(j)));
+    VecN gp = VecN::Zero(n);
+    cost(model, up, nullptr, &gp);
+    K.col(j) = (gp - g0) / (up(j) - u(j));  // the representable step
+  }
+  const Mat Ks = 0.5 * (K + K.transpose());
+  return Ks;
+}
+
 }  // namespace slithers::optim::detail

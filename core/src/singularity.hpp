@@ -56,6 +56,12 @@ struct SingularityMargin {
   /// active singular values, columns sqrt(w) d sigma_k / du; 0 columns where none is active).
   double cost(const model::RobotModel& model, const VecN& u, const Mat6N* J_body = nullptr, VecN* grad = nullptr,
               GaussNewtonFactor* gn = nullptr) const;
+
+  /// The cost's Hessian at u (n x n, zero on the base), by forward differences of the analytic
+  /// gradient over the joints (one gradient each), symmetrised. Exact where Gauss-Newton
+  /// (R R^T) is not: it carries the hinge's -w (s0 - sigma) d2 sigma, which a pinned hinge needs.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables> hessian(
+      const model::RobotModel& model, const VecN& u) const;
 };
 
 }  // namespace slithers::optim::detail

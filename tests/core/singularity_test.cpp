@@ -117,6 +117,56 @@ TEST(SingularityMargin, CostIsTheHingeOfEverySingularValueOnEitherSideOfTheMargi
   EXPECT_GT(active, 0);
 }
 
+TEST(SingularityMargin, HessianMatchesSecondDifferencesOfTheCost) {
+  // SingularityMargin::hessian (forward differences of the analytic gradient) against central
+  // second differences of the cost itself, on random arms with the hinge active on the smallest
+  // singular value, 0.05 below the margin, and no singular value within 0.01 of it (the hinge's
+  // second derivative jumps there).
+  std::mt19937 rng(kSeed + 2u);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  int checked = 0;
+  for (int joints : {5, 6, 7, 8}) {
+    for (int k = 0; k < 10; ++k) {
+      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kDifferentialDrive, joints);
+      const int n = m.num_variables(), nb = m.num_base();
+      kinematics::VecN u = kinematics::VecN::Zero(n);
+      for (int i = nb; i < n; ++i) u(i) = 0.5 * angle(rng);
+      optim::detail::SingularityMargin margin;
+      margin.weight = 3.0;
+      margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
+      Eigen::MatrixXd Js = arm_body_jacobian(m, u.tail(joints));
+      Js.bottomRows<3>() *= margin.inv_length;
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
+      const int r = std::min(6, joints);
+      margin.margin = sv(r - 1) + 0.05;
+      bool clear = true;
+      for (int i = 0; i < r; ++i) clear = clear && std::abs(sv(i) - margin.margin) > 0.01;
+      if (!clear) continue;
+      const auto H = margin.hessian(m, u);
+      ASSERT_EQ(H.rows(), n);
+      const double h = 1e-4;
+      double worst = 0.0, scale = 0.0;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          kinematics::VecN pp = u, pm = u, mp = u, mm = u;
+          pp(i) += h, pp(j) += h;
+          pm(i) += h, pm(j) -= h;
+          mp(i) -= h, mp(j) += h;
+          mm(i) -= h, mm(j) -= h;
+          const double fd = (margin.cost(m, pp) - margin.cost(m, pm) - margin.cost(m, mp) + margin.cost(m, mm)) / (4.0 * h * h);
+          worst = std::max(worst, std::abs(fd - H(i, j)));
+          scale = std::max(scale, std::abs(fd));
+        }
+      }
+      EXPECT_GT(scale, 0.0) << joints << " joints, arm " << k;
+      EXPECT_LT(worst, 1e-4 * (1.0 + scale)) << joints << " joints, arm " << k << " (largest entry " << scale << ")";
+      EXPECT_EQ(H.topRows(nb).norm() + H.leftCols(nb).norm(), 0.0);  // the base does not make the arm singular
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
 TEST(SingularityMeasure, GradientNearTheUr5eWristSingularity) {
   const auto m = *model::builtin_model("holonomic_ur5e");
   const int nb = m.num_base();
@@ -188,6 +238,11 @@ TEST(SingularityMargin, PaperPathsKeepTheWristAwayFromItsSingularity) {
     for (const auto& s : steps) {
       if (s.t < kTransient) continue;
       EXPECT_EQ(s.status, optim::StepStatus::kConverged) << name << " t " << s.t;
+      // The margin's own Hessian (newton_solver.cpp add_margin_hessian), not Gauss-Newton: where
+      // the hinge is held active the steps converge quickly (with R R^T: up to 52 iterations on
+      // the differential-drive horizontal helix at dt 0.2, and steps at the 200-iteration cap on
+      // other branches).
+      EXPECT_LE(s.iterations, 20) << name << " t " << s.t;
       EXPECT_LE(s.position_error, 2e-9) << name << " t " << s.t;
       EXPECT_LE(s.rotation_error, 2e-9) << name << " t " << s.t;
     }

@@ -74,10 +74,12 @@ struct PlannerOptions {
   /// posture is at its elbow singularity; the holonomic sine's plan sits exactly on wrist_2 = 0,
   /// where the tracking null space does not change s at first order, so a hinge leaves it only
   /// through its negative curvature ~ w s0): w = 100 or 300 stays on it; w = 1000, s0 = 0.1
-  /// keeps every run >= 0.13 rad from the wrist singularity after 2 s, all steps converged, but
-  /// raises the steady joint jerk of the differential-drive horizontal helix at dt 0.2 to 61
-  /// rad/s^3 (target 5) and start-transient steps to the 200-iteration cap; no (w, s0) of 12
-  /// tried met both (tests/core/singularity_test.cpp).
+  /// keeps every run >= 0.17 rad from the wrist singularity after 2 s, all steps converged, each
+  /// in at most 12 iterations (with the margin's own Hessian, newton_solver.cpp), but the
+  /// differential-drive vertical helix at dt 0.1 has a joint jerk of 13 rad/s^3 (target 5) at
+  /// 2.0-2.6 s, where the margin prolongs its start transient, a start-transient step of the
+  /// holonomic vertical helix at dt 0.2 ends at the 200-iteration cap, and the median step takes
+  /// 64-102 us (off: 5-12); no (w, s0) of 12 tried met all (tests/core/singularity_test.cpp).
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
