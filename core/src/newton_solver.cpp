@@ -109,9 +109,9 @@ class Solver : SqpSolverBase {
       // horizontal helix ended best-effort 16 cm from a reachable goal; fixed, 23 iterations
       // instead of 44). Left because the start transients then take other branches where two
       // tests show what a branch costs: with the singularity margin (weight 1000) the holonomic
-      // sine at dt 0.2 lands on wrist_2 > 0, where the margin's Gauss-Newton Hessian converges
-      // linearly (rate 0.987: steady steps at the 200-iteration cap; a finite-difference Hessian
-      // of the margin takes them to 3-4 iterations, at ~45 us each), and two UR5e models equal to
+      // sine at dt 0.2 lands on wrist_2 > 0, where the margin's Gauss-Newton Hessian converged
+      // linearly (rate 0.987: steady steps at the 200-iteration cap; with the margin's own
+      // Hessian, add_margin_hessian() since, 3-4 iterations: to re-measure), and two UR5e models equal to
       // rounding diverge through a wrist spin at wrist_2 = 0 (tests/python; the fixed radius
       // keeps them within 4.4e-7 rad). Widening SQP steps too, a wide step into the constraint's
       // curved valley was then cut 256x by the line search for 180 iterations (NH vertical helix

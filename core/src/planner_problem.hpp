@@ -18,8 +18,6 @@ using kinematics::VecN;
 inline constexpr double kBoundTolerance = 1e-9;
 inline double bound_slack(double bound) { return kBoundTolerance * (1.0 + std::abs(bound)); }
 
-using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
-
 /// One step's problem:  min_u  f(u) + || c(u) ||   s.t.  lower <= u <= upper,
 ///   f(u) = 1/2 sum_j hdiag_j (u_j - ref_j)^2   (motion + posture + jerk, all separable)
 ///          + sum_k 1/2 w max(0, s0 - sigma_k(q))^2  (singularity margin, singularity.hpp; not separable),

@@ -85,10 +85,9 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   // --singularity 1000 --repeat 3) no change, as their arms sit at the margin, where the SVD
   // (62 % of the time there, perf) is still needed.
   {
-    using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
-    Gram gram = nj <= 6 ? Gram(Js.transpose() * Js) : Gram(Js * Js.transpose());
+    MatN gram = nj <= 6 ? MatN(Js.transpose() * Js) : MatN(Js * Js.transpose());
     gram.diagonal().array() -= margin * margin;
-    if (Eigen::LLT<Gram>(gram).info() == Eigen::Success) return 0.0;
+    if (Eigen::LLT<MatN>(gram).info() == Eigen::Success) return 0.0;
   }
   const bool derivatives = grad != nullptr || gn != nullptr;
   Eigen::JacobiSVD<Mat6N> svd;
@@ -111,11 +110,9 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   return value;
 }
 
-Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>
-SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const {
-  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
+MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const {
   const int n = static_cast<int>(u.size());
-  Mat K = Mat::Zero(n, n);
+  MatN K = MatN::Zero(n, n);
   if (!active()) return K;
   VecN g0 = VecN::Zero(n);
   cost(model, u, nullptr, &g0);
@@ -126,7 +123,7 @@ SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const 
     cost(model, up, nullptr, &gp);
     K.col(j) = (gp - g0) / (up(j) - u(j));  // the representable step
   }
-  const Mat Ks = 0.5 * (K + K.transpose());
+  const MatN Ks = 0.5 * (K + K.transpose());
   return Ks;
 }
 

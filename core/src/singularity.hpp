@@ -37,6 +37,8 @@ double singularity_measure(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen
 
 /// Gauss-Newton factor R of the margin's Hessian R R^T: one column per active singular value.
 using GaussNewtonFactor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, 6>;
+/// n x n over the variables (the solvers' Hessians).
+using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables>;
 
 /// The singularity margin's cost  sum_k 1/2 w max(0, s0 - sigma_k(D J_b(q)))^2  over the
 /// min(6, nj) singular values that can vanish (planner.hpp "Objective"). Near a singularity only
@@ -60,8 +62,7 @@ struct SingularityMargin {
   /// The cost's Hessian at u (n x n, zero on the base), by forward differences of the analytic
   /// gradient over the joints (one gradient each), symmetrised. Exact where Gauss-Newton
   /// (R R^T) is not: it carries the hinge's -w (s0 - sigma) d2 sigma, which a pinned hinge needs.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables> hessian(
-      const model::RobotModel& model, const VecN& u) const;
+  MatN hessian(const model::RobotModel& model, const VecN& u) const;
 };
 
 }  // namespace slithers::optim::detail
