@@ -98,9 +98,9 @@ class Solver : SqpSolverBase {
       }
       // A fixed radius. Tried and left (issue 13's p99 target; step_stats paper --repeat 3,
       // step_stats random, full ctest): a penalty-step radius that doubles after clipped steps
-      // accepted whole (up to kMaxTrustRadius, as in sl2qp_solver.cpp; SQP steps keep
+      // accepted whole (up to 0.8, sl2qp_solver.cpp's kMaxTrustRadius; SQP steps keep
       // kTrustRadius) with the finite-difference Hessian after 6 penalty iterations instead of 16.
-      // On the paper runs the slowest step fell from 110-467 us to 108-194 us and the p99 misses
+      // On the paper runs the slowest step fell from 110-467 us to 76-194 us and the p99 misses
       // of 100 us from 4 to 3 (NH sine 0.2 233 -> 127, H vertical helix 0.2 254 -> 136, H sine
       // 0.2 210 -> 129 us), a holonomic start-transient step from 18-25 to 11-15 iterations, with
       // the same RMSE, steady errors and jerks; random robots: 88.40 % converged after 1 s (88.38),
@@ -173,7 +173,7 @@ class Solver : SqpSolverBase {
   /// --singularity 1000 --repeat 3): most iterations of a step after 2 s 4-52 -> 3-12, iterations
   /// of all steps -10..-63 %, the differential-drive horizontal helix at dt 0.2 on a branch with
   /// a steady jerk of 1.7 rad/s^3 (60.8); but each step costs its Hessian: median step time
-  /// 1.0-3x (22-101 us -> 64-102 us). Taken at every iteration: the same iterations, slower.
+  /// 0.75-3x (medians 22-101 us -> 63-103 us). Taken at every iteration: the same iterations, slower.
   /// Switched to only after 3 (or 5) iterations of a step: the median back to R R^T's on 7 runs,
   /// but the helix at 60 rad/s^3 again (its branch is chosen in the start transient).
   /// Used for SQP steps only: in penalty_direction()'s analytic Hessian too, it took the start

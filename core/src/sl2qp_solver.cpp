@@ -43,6 +43,8 @@ namespace slithers::optim::detail {
 
 namespace {
 
+/// Largest trust region, reached by doubling after clipped steps that the merit accepts whole.
+constexpr double kMaxTrustRadius = 0.8;
 /// Pose error (max norm, rad and m) above which the constraint curvature is taken by finite
 /// differences: the Lie-bracket formula is the expansion about e = 0 and misses the curvature of
 /// Log at a large error.

@@ -19,9 +19,6 @@ inline constexpr double kArmijo = 1e-4;
 inline constexpr int kMaxBacktracks = 20;
 /// Trust region of one iteration, per variable (rad, m, rad/s, m/s).
 inline constexpr double kTrustRadius = 0.2;
-/// Largest trust region of a best-effort iteration, reached by doubling after clipped steps that
-/// the merit accepts whole.
-inline constexpr double kMaxTrustRadius = 0.8;
 /// Below this step length a step is taken without line search: the merit's change is then below
 /// its own rounding error, and convergence is quadratic, so the next step would be ~step^2.
 inline constexpr double kNewtonRegion = 1e-7;
