@@ -28,7 +28,10 @@
 //    stages with state x_i = [xi_{i-1}; du_{i-1}; du_{i-2} (; du_{i-3} of the joints, with jerk:
 //    only a joint's jerk reads u_{i-3})]: xi the base pose perturbation (right, body; planar,
 //    its 3 se(2) components, none with a fixed base: Horizon::kXi0), so nx = 3 + 3 n - nb = 27 on
-//    the holonomic robot with jerk (it was 6 + 3 n = 33), propagated by
+//    the holonomic robot with jerk (it was 6 + 3 n = 33); only the blocks some term reads
+//    (Horizon::history_blocks): without jerk and joint acceleration limits, as on the paper's
+//    robots, 3 + n = 12 (it was 3 + 2 n = 21: median step time ratio to greedy over the runs
+//    51 -> 41, step_stats lookahead, the two binaries alternated twice), propagated by
 //    xi_i = Ad(Exp(-V_i h_i)) xi_{i-1} + Jr(V_i h_i) h_i S du_i^base ([SOLA] Eq. (179)), the others the history the motion, jerk and acceleration
 //    terms need. Cost O(M (nx^2 n + n^3)); a dense Newton over M n variables would be O(M^3 n^3).
 //    The step is globalised by an Armijo search along the projection arc of the augmented merit,
@@ -209,10 +212,23 @@ class Horizon {
         nb_(m_.num_base()),
         nxi_(nb_ > 0 ? 3 : 0),
         M_(p.horizon()),
-        nh_(p.lambda_j > 0.0 ? 3 : 2),
-        nx_(nxi_ + 2 * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
+        nh_(history_blocks(p)),
+        nx_(nxi_ + std::min(nh_, 2) * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
         nz_(nx_ + n_),
         st_(static_cast<std::size_t>(M_)) {}
+
+  /// How many earlier stages the state x_i carries (du_{i-1}, du_{i-2}, du_{i-3} of the joints):
+  /// as many as a term reads. The motion term and the velocity bounds read u_{i-1}; only a joint's
+  /// acceleration bound (its box, through its last velocity) and the jerk term read u_{i-2}, and
+  /// only a joint's jerk u_{i-3}. Without those the state is nxi + n (12 for the holonomic robot,
+  /// against nxi + 2 n = 21), and the recursion's cost falls with its square.
+  static int history_blocks(const HorizonProblem& p) {
+    if (p.lambda_j > 0.0) return 3;
+    const model::RobotModel& m = *p.model;
+    for (int i = m.num_base(); i < m.num_variables(); ++i)
+      if (std::isfinite(m.variables[static_cast<std::size_t>(i)].max_acceleration)) return 2;
+    return 1;
+  }
 
   HorizonSolution run(const HorizonSolution& warm, const HorizonSolution* alternative) {
     HorizonSolution out;
@@ -557,6 +573,10 @@ class Horizon {
   void A_x(const MatX& P, const Stage& st, MatX& Y) const {
     Y.resize(P.rows(), nx_);
     Y.leftCols(nxi_).noalias() = P.leftCols(nxi_).lazyProduct(Axi_r(st));
+    if (nh_ == 1) {
+      Y.middleCols(nxi_, n_).setZero();
+      return;
+    }
     Y.middleCols(nxi_, n_) = P.middleCols(nxi_ + n_, n_);
     if (nh_ == 3) {
       Y.middleCols(nxi_ + n_, nb_).setZero();
@@ -575,7 +595,7 @@ class Horizon {
   template <class Mat, class Out>
   void add_At(const Stage& st, const Mat& Y, Out& Z) const {
     Z.topRows(nxi_).noalias() += Axi_r(st).transpose().lazyProduct(Y.topRows(nxi_));
-    Z.middleRows(nxi_, n_) += Y.middleRows(nxi_ + n_, n_);
+    if (nh_ >= 2) Z.middleRows(nxi_, n_) += Y.middleRows(nxi_ + n_, n_);
     if (nh_ == 3) Z.middleRows(nxi_ + n_ + nb_, n_ - nb_) += Y.middleRows(nxi_ + 2 * n_, n_ - nb_);
   }
   template <class Mat, class Out>
@@ -651,18 +671,18 @@ class Horizon {
         }
         held_idx[nh++] = j;
         st.K(j, slot(1, j)) = hj == 1 ? st.box.dlower1(j) : st.box.dupper1(j);
-        st.K(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
+        if (pin_slots_ == 2) st.K(j, slot(2, j)) = hj == 1 ? st.box.dlower2(j) : st.box.dupper2(j);
       }
       if (nh > 0) {
         MatX& R = R_;
         R = Qux;
         for (int a = 0; a < nh; ++a) {
           const int j = held_idx[a];
-          for (int s = 1; s <= 2; ++s) R.col(slot(s, j)) += 0.5 * st.K(j, slot(s, j)) * Quu.col(j);
+          for (int s = 1; s <= pin_slots_; ++s) R.col(slot(s, j)) += 0.5 * st.K(j, slot(s, j)) * Quu.col(j);
         }
         for (int a = 0; a < nh; ++a) {
           const int j = held_idx[a];
-          for (int s = 1; s <= 2; ++s) {
+          for (int s = 1; s <= pin_slots_; ++s) {
             const int c = slot(s, j);
             const double g = st.K(j, c);
             Qxx.row(c) += g * R.row(j);
@@ -672,7 +692,7 @@ class Horizon {
         }
         for (int a = 0; a < nh; ++a) {
           const int j = held_idx[a];
-          for (int s = 1; s <= 2; ++s) Qux.col(slot(s, j)) += st.K(j, slot(s, j)) * Quu.col(j);
+          for (int s = 1; s <= pin_slots_; ++s) Qux.col(slot(s, j)) += st.K(j, slot(s, j)) * Quu.col(j);
         }
       }
       st.k.setZero(n_);
@@ -723,7 +743,7 @@ class Horizon {
       xn.head(nxi_).noalias() = Axi_r(st) * x.head(nxi_);
       xn.head(nxi_).noalias() += Bxi_r(st) * du;
       xn.segment(nxi_, n_) = du;
-      xn.segment(nxi_ + n_, n_) = x.segment(nxi_, n_);
+      if (nh_ >= 2) xn.segment(nxi_ + n_, n_) = x.segment(nxi_, n_);
       if (nh_ == 3) xn.segment(nxi_ + 2 * n_, n_ - nb_) = x.segment(nxi_ + n_ + nb_, n_ - nb_);
       x.swap(xn);
     }
@@ -866,6 +886,8 @@ class Horizon {
   /// has only these nxi_ = 3 components (0 with a fixed base).
   static constexpr int kXi0 = 2;
   const int n_, nb_, nxi_, M_, nh_, nx_, nz_;
+  /// History slots a pinned side reads (u_{i-1}, and u_{i-2} where the state holds it).
+  const int pin_slots_ = std::min(nh_, 2);
   std::vector<Stage> st_;
   MatX PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_, R_;
   VecX pv_, qx_, qu_, v_;

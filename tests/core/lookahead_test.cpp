@@ -315,9 +315,21 @@ std::shared_ptr<const model::RobotModel> fixed_ur5e() {
   return *model::make_shared_model(m);
 }
 
+/// The robots and jerk weights the dense reference checks the horizon solver on, one for each
+/// shape of its Riccati state: the history blocks a term reads (u_{i-1} only on the paper's robots,
+/// which have no joint acceleration limit; u_{i-2} too with one; u_{i-3} of the joints with jerk)
+/// and with or without the base pose block.
+struct SolverCase {
+  const char* robot;
+  double lambda_j;
+};
+constexpr SolverCase kSolverCases[] = {{"husky_ur5e_limits", 0.0}, {"holonomic_ur5e_limits", 0.0}, {"fixed", 0.0},
+                                       {"husky_ur5e", 0.0},        {"holonomic_ur5e", 0.0},        {"holonomic_ur5e_limits", 1e-4}};
+
 TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
-  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits", "fixed"}) {
-    const auto m = robot == std::string_view("fixed") ? fixed_ur5e() : builtin(robot);
+  for (const auto& [robot_name, lambda_j] : kSolverCases) {
+    const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
+    const auto m = robot == "fixed" ? fixed_ur5e() : builtin(robot_name);
     const optim::State start = bent_start(*m);
     const int nb = m->num_base();
     // Goals: the forward kinematics of a slow smooth motion (within every bound): reachable.
@@ -332,7 +344,8 @@ TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
       base = kinematics::advance_base(*m, base, u.head(nb), 0.1);
     }
     for (int M : {2, 4}) {
-      const HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(goals.begin(), goals.begin() + M), 0.1);
+      HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(goals.begin(), goals.begin() + M), 0.1);
+      p.lambda_j = lambda_j;
       const auto sol = optim::detail::solve_horizon(p, {});
       DenseReference ref(p, true);
       const auto dense = ref.solve(std::vector<VecN>(static_cast<std::size_t>(M), start.u));
@@ -352,14 +365,19 @@ TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
 TEST(HorizonSolver, MatchesDenseReferenceOutOfReachWithChainedBoundsActive) {
   // The goal jumps 1.5 m sideways at stage 0 and stays: no stage can reach it, the joints' and the
   // base's acceleration and velocity bounds are active along the horizon.
-  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
-    const auto m = builtin(robot);
+  for (const auto& [robot_name, lambda_j] : kSolverCases) {
+    // Only the robots with acceleration limits: where nothing bounds the arm's joints the 1.5 m
+    // jump is the start transient's problem, on which the solver crawls to max_iterations.
+    if (std::string_view(robot_name).find("_limits") == std::string_view::npos) continue;
+    const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
+    const auto m = builtin(robot_name);
     const optim::State start = bent_start(*m);
     const lie::SE3 home = kinematics::step_fk(*m, start.world_T_base, start.u, 0.1);
     const lie::SE3 goal(home.rotation(), home.translation() + lie::Vec3(0.3, 1.5, 0.0));
     for (const auto& [M, mu] : {std::pair{2, 0.0}, std::pair{3, 0.0}, std::pair{3, 1.0}}) {
       HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(static_cast<std::size_t>(M), goal), 0.1);
       p.error_weight = mu;
+      p.lambda_j = lambda_j;
       const auto sol = optim::detail::solve_horizon(p, {});
       DenseReference ref(p, false);
       // From the start state and, in case SLSQP stops short there (it does with mu = 1: the
