@@ -202,6 +202,12 @@ constexpr double kRho = 1e3;
 constexpr double kInnerStep = 1e-11;
 /// Newton steps per iteration at most, each holding the free variables the last one pushed out.
 constexpr int kMaxHoldPasses = 4;
+/// Inner iterations in a row that find no descent end the solve: the iterate no longer moves, only
+/// the multipliers, and each such iteration costs a linearisation, a recursion and a failed line
+/// search (kMaxBacktracks rollouts). Measured (step_stats lookahead, N = 10): at the jump and
+/// sprint paths' transients up to 200 iterations in a row ended so, stage 0 already converged
+/// (slowest step 36-39 ms); with 3: 4-11 ms, RMSE ratios to greedy within 0.007 of before.
+constexpr int kMaxStalls = 3;
 
 class Horizon {
  public:
@@ -251,9 +257,12 @@ class Horizon {
     const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
     // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
     // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
+    int stalls = 0;
     while (iterations_ < p_.max_iterations && !failed_) {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
+      stalls = r == Inner::kStalled ? stalls + 1 : 0;
+      if (stalls >= kMaxStalls) break;
       // Multiplier update y <- proj_ball(y + rho c) and its size (rho |c| while inside the ball).
       // With c linearised along the step taken, c_i + t dc_i (the QP's multiplier, as in SQP),
       // not c at the new U: with rho W = 2.5e4, the O(|step|^2) part of c that the Gauss-Newton
@@ -339,7 +348,6 @@ class Horizon {
     MatX Lc;          // second-order (Lagrangian) part of L, left out when it makes a stage indefinite
     VecX l, k;
     Mat6N cols;       // body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n)
-    bool quadratic = false;  // the pose term is in its quadratic (Huber) region
     lie::Vec6 gc;            // its gradient in c: the multiplier estimate
     lie::Vec6 c;             // c_i at the linearisation point
     Mat6N Cu;                // dc / du_i
@@ -447,6 +455,12 @@ class Horizon {
   /// exponential, xi-xi and base-base, the term is O(h^2) and left out, as in the greedy step).
   /// The dynamics xi_i = Ad xi_{i-1} + B du + 1/2 [Ad xi_{i-1}, B du] contribute
   /// 1/2 lambda_xi^T [Ad e_a, B e_b] with lambda_xi the cost-to-go's gradient in xi_i.
+  /// The pose chain's terms hold in both regions of the Huber term: gc is its gradient in c,
+  /// rho z inside, z / |z| in the norm's linear region (a stage whose goal is out of reach), where
+  /// they are as large (|W gc| = |W|) and were once left out: the model then missed the arm's
+  /// own curvature, and the steps to an unreachable goal converged linearly (a 1.5 m jump on the
+  /// paper's robots, tests/core/lookahead_test.cpp: 196-200 iterations, stopped at
+  /// max_iterations up to 6 % above the optimum; with them 39-48 and at it).
   void add_curvature(Stage& st, const VecX& lambda_next) const {
     // Only the xi and u rows/columns are non-zero: Lc is (6 + n) square over [xi; u].
     st.Lc.setZero(6 + n_, 6 + n_);
@@ -456,7 +470,7 @@ class Horizon {
       const lie::Vec3 bw = b.template head<3>(), bv = b.template tail<3>();
       return 0.5 * (y.head<3>().dot(aw.cross(bw)) + y.tail<3>().dot(aw.cross(bv) + av.cross(bw)));
     };
-    if (st.quadratic) {
+    {
       const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
       const int first_joint = 6 + nb_;
       for (int a = 0; a < 6 + n_; ++a) {
@@ -526,7 +540,6 @@ class Horizon {
       st.L.topRightCorner(nxi_, n_).noalias() = hc * Cxr.transpose().lazyProduct(Cu);
       st.L.bottomLeftCorner(n_, nxi_) = st.L.topRightCorner(nxi_, n_).transpose();
       st.L.bottomRightCorner(n_, n_).noalias() = hc * Cu.transpose().lazyProduct(Cu);
-      st.quadratic = quadratic;
       st.gc = gc;
       st.cols.resize(6, 6 + n_);
       st.cols.leftCols<6>() = (st.kin.world_T_ee.inverse() * base).adjoint();

@@ -475,16 +475,23 @@ TEST_F(CliTest, PlanBatchWritesOneCsvPerPathAndReportsFailures) {
     std::istringstream greedy_in(read_file(out_dir + "/sine.csv"));
     auto greedy = io::read_trajectory(greedy_in, model::husky_ur5e(), "greedy sine");
     ASSERT_TRUE(greedy.ok()) << greedy.error().message;
-    // The path went through its CSV (quaternions), so against the core's plan of the generated
-    // path the match is to round-off, not bit for bit; a lookahead step leaves the later stages
-    // at kLookaheadPlanTolerance (1e-6, core/src/planner.cpp) and the next step starts from
-    // them, so round-off moves a lookahead plan by up to ~1e-4 (4.6e-5 measured in the transient).
-    const auto local = in_process_plan("husky_ur5e", "sine", 2.0, 0.1, 4);
+    // The core's plan of the same file (the path as the CLI read it, quaternions and all): the
+    // same plan bit for bit. (Against the generated path, before its CSV round trip, the match
+    // would be to round-off only, and where a start-transient step ends at its iteration cap a
+    // lookahead plan amplifies round-off: 1.5e-3 rad at step 1 here.)
+    auto file_path = io::read_path_file(in_dir + "/sine.csv");
+    ASSERT_TRUE(file_path.ok()) << file_path.error().message;
+    const auto m = *model::make_shared_model(model::husky_ur5e());
+    optim::PlannerOptions o;
+    o.lookahead = 4;
+    const auto planned = optim::plan_all(m, *file_path, o, optim::zero_state(*m));
+    ASSERT_TRUE(planned.ok()) << planned.error().message;
+    const auto& local = *planned;
     ASSERT_EQ(steps->size(), local.size());
     ASSERT_EQ(greedy->size(), local.size());
     double from_greedy = 0.0;
     for (std::size_t i = 0; i < local.size(); ++i) {
-      EXPECT_LT(((*steps)[i].u - local[i].u).lpNorm<Eigen::Infinity>(), 1e-4) << "step " << i;
+      EXPECT_EQ((*steps)[i].u, local[i].u) << "step " << i;
       from_greedy = std::max(from_greedy, ((*steps)[i].u - (*greedy)[i].u).lpNorm<Eigen::Infinity>());
     }
     EXPECT_GT(from_greedy, 1e-3) << "--lookahead 4 planned the greedy plan";

@@ -366,11 +366,14 @@ TEST(HorizonSolver, MatchesDenseReferenceOutOfReachWithChainedBoundsActive) {
   // The goal jumps 1.5 m sideways at stage 0 and stays: no stage can reach it, the joints' and the
   // base's acceleration and velocity bounds are active along the horizon.
   for (const auto& [robot_name, lambda_j] : kSolverCases) {
-    // Only the robots with acceleration limits: where nothing bounds the arm's joints the 1.5 m
-    // jump is the start transient's problem, on which the solver crawls to max_iterations.
-    if (std::string_view(robot_name).find("_limits") == std::string_view::npos) continue;
+    // Not the fixed-base arm: at M = 3 its solve ends 2.2e-4 above the dense optimum (of 106.4),
+    // where a Gauss-Newton step's line search along the projection arc of the chained boxes fails
+    // (known, left). On the paper's robots, whose joints nothing bounds, every stage's goal out of
+    // reach, the solver ran to max_iterations up to 6 % above the optimum until the pose chain's
+    // second-order terms were kept in the norm's linear region (horizon_solver.cpp add_curvature).
+    if (robot_name == std::string_view("fixed")) continue;
     const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
-    const auto m = builtin(robot_name);
+    const auto m = robot == "fixed" ? fixed_ur5e() : builtin(robot_name);
     const optim::State start = bent_start(*m);
     const lie::SE3 home = kinematics::step_fk(*m, start.world_T_base, start.u, 0.1);
     const lie::SE3 goal(home.rotation(), home.translation() + lie::Vec3(0.3, 1.5, 0.0));
@@ -471,26 +474,39 @@ TEST(Lookahead, HorizonOfOneStageIsTheGreedyStepProblem) {
   EXPECT_EQ(compared, 40);
 }
 
+/// No lookahead step fails or runs to the iteration cap (until the solver ended a solve after
+/// three inner iterations in a row without descent, steps at the jump and sprint paths'
+/// transients ran to it: horizon_solver.cpp kMaxStalls).
+void expect_no_failed_or_capped_step(const Planned& ahead, const char* robot) {
+  for (const auto& s : ahead.steps) {
+    EXPECT_NE(s.status, optim::StepStatus::kFailed) << robot << " step " << s.step;
+    EXPECT_NE(s.status, optim::StepStatus::kMaxIterations) << robot << " step " << s.step;
+  }
+}
+
 TEST(Lookahead, TenStepsCutTheErrorAtJumps) {
-  // A 1 m sideways jump on the holonomic robot with the UR5e's real limits (5 rad/s^2, pi rad/s):
-  // the base covers 0.2 m per step, the arm's acceleration limit keeps it from covering the rest.
-  const auto m = builtin("holonomic_ur5e_limits");
-  const optim::State start = bent_start(*m);
-  const auto path = jump_path(*m, start, 1.0, 0.1);
-  const Planned greedy = plan(m, path, 0.1, 1, start);
-  const Planned ahead = plan(m, path, 0.1, 10, start);
-  EXPECT_EQ(greedy.metrics.bound_violations, 0u);
-  EXPECT_EQ(ahead.metrics.bound_violations, 0u);
-  EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse);
-  EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error);
-  EXPECT_EQ(ahead.steps[0].horizon, 10);
-  EXPECT_EQ(ahead.steps.back().horizon, 1);
-  for (const auto& s : ahead.steps) EXPECT_NE(s.status, optim::StepStatus::kFailed) << "step " << s.step;
-  std::printf("jump path: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n",
-              greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
-              ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
-              greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
-              ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+  // A 1 m sideways jump on both robots with the UR5e's real limits (5 rad/s^2, pi rad/s): the base
+  // covers at most 0.2 m per step (the differential drive none sideways), the arm's acceleration
+  // limit keeps it from covering the rest.
+  for (const char* robot : {"husky_ur5e_limits", "holonomic_ur5e_limits"}) {
+    const auto m = builtin(robot);
+    const optim::State start = bent_start(*m);
+    const auto path = jump_path(*m, start, 1.0, 0.1);
+    const Planned greedy = plan(m, path, 0.1, 1, start);
+    const Planned ahead = plan(m, path, 0.1, 10, start);
+    EXPECT_EQ(greedy.metrics.bound_violations, 0u) << robot;
+    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot;
+    EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse) << robot;
+    EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error) << robot;
+    EXPECT_EQ(ahead.steps[0].horizon, 10) << robot;
+    EXPECT_EQ(ahead.steps.back().horizon, 1) << robot;
+    expect_no_failed_or_capped_step(ahead, robot);
+    std::printf("jump path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", robot,
+                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
+                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
+                greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
+                ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+  }
 }
 
 TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
@@ -508,7 +524,7 @@ TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
     EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot;
     EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse) << robot;
     EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error) << robot;
-    for (const auto& s : ahead.steps) EXPECT_NE(s.status, optim::StepStatus::kFailed) << robot << " step " << s.step;
+    expect_no_failed_or_capped_step(ahead, robot);
     std::printf("sprint path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", robot,
                 greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
                 ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
