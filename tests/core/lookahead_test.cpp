@@ -484,6 +484,22 @@ void expect_no_failed_or_capped_step(const Planned& ahead, const char* robot) {
   }
 }
 
+/// Lookahead 10 against greedy on a path made for it to pay (issue 13's targets): neither leaves
+/// its bounds, its RMSE and largest error are at most 0.6x greedy's, and no step fails or runs to
+/// the iteration cap. Prints the figures.
+void expect_lookahead_pays(const Planned& greedy, const Planned& ahead, const char* path, const char* robot) {
+  EXPECT_EQ(greedy.metrics.bound_violations, 0u) << path << ", " << robot;
+  EXPECT_EQ(ahead.metrics.bound_violations, 0u) << path << ", " << robot;
+  const auto& g = greedy.metrics.whole;
+  const auto& a = ahead.metrics.whole;
+  EXPECT_LE(a.position_rmse, 0.6 * g.position_rmse) << path << ", " << robot;
+  EXPECT_LE(a.max_position_error, 0.6 * g.max_position_error) << path << ", " << robot;
+  expect_no_failed_or_capped_step(ahead, robot);
+  std::printf("%s path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", path, robot,
+              g.position_rmse, a.position_rmse, a.position_rmse / g.position_rmse, g.max_position_error,
+              a.max_position_error, a.max_position_error / g.max_position_error);
+}
+
 TEST(Lookahead, TenStepsCutTheErrorAtJumps) {
   // A 1 m sideways jump on both robots with the UR5e's real limits (5 rad/s^2, pi rad/s): the base
   // covers at most 0.2 m per step (the differential drive none sideways), the arm's acceleration
@@ -494,18 +510,9 @@ TEST(Lookahead, TenStepsCutTheErrorAtJumps) {
     const auto path = jump_path(*m, start, 1.0, 0.1);
     const Planned greedy = plan(m, path, 0.1, 1, start);
     const Planned ahead = plan(m, path, 0.1, 10, start);
-    EXPECT_EQ(greedy.metrics.bound_violations, 0u) << robot;
-    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot;
-    EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse) << robot;
-    EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error) << robot;
     EXPECT_EQ(ahead.steps[0].horizon, 10) << robot;
     EXPECT_EQ(ahead.steps.back().horizon, 1) << robot;
-    expect_no_failed_or_capped_step(ahead, robot);
-    std::printf("jump path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", robot,
-                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
-                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
-                greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
-                ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+    expect_lookahead_pays(greedy, ahead, "jump", robot);
   }
 }
 
@@ -520,16 +527,7 @@ TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
     const Planned greedy = plan(m, path, 0.1, 1, start);
     const Planned ahead = plan(m, path, 0.1, 10, start);
     EXPECT_GE(greedy.metrics.whole.max_position_error, 0.1) << robot;  // the path is a test
-    EXPECT_EQ(greedy.metrics.bound_violations, 0u) << robot;
-    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot;
-    EXPECT_LE(ahead.metrics.whole.position_rmse, 0.6 * greedy.metrics.whole.position_rmse) << robot;
-    EXPECT_LE(ahead.metrics.whole.max_position_error, 0.6 * greedy.metrics.whole.max_position_error) << robot;
-    expect_no_failed_or_capped_step(ahead, robot);
-    std::printf("sprint path, %s: position RMSE greedy %.4f lookahead %.4f (%.2fx), max %.4f / %.4f (%.2fx)\n", robot,
-                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
-                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
-                greedy.metrics.whole.max_position_error, ahead.metrics.whole.max_position_error,
-                ahead.metrics.whole.max_position_error / greedy.metrics.whole.max_position_error);
+    expect_lookahead_pays(greedy, ahead, "sprint", robot);
   }
 }
 
