@@ -96,6 +96,24 @@
 //    scaling (the step recomputed with a shift of the input Hessians from |g| / radius, x4 per
 //    try, up to 4-8 tries): p99 on the differential-drive paper paths 4.5 -> 1.5-2 ms, none on
 //    the holonomic ones, and jump / sprint RMSE ratios 0.47 -> 0.52-0.59 / 0.07 -> 0.32-0.41.
+//    Since the pose chain's second-order terms are kept in the linear region too (add_curvature),
+//    a start-transient solve on the paper paths still runs to max_iterations (holonomic vertical
+//    helix at dt 0.1, N = 10: its first four steps; the differential-drive sine at N = 4: its
+//    first two): the pass with the second-order terms is indefinite, and the Gauss-Newton step
+//    (the norm's majoriser) is cut ~128x by the line search. Tried and left (2026-12-24,
+//    step_stats lookahead): in iterations where a stage is in the linear region, a Levenberg-
+//    Marquardt shift of the indefinite Hessian instead of Gauss-Newton (from 1e-2, x4 per failed
+//    factorisation or line search, /4 after a full step): the paper transients' slowest step
+//    13-17 -> 9-10 ms, but median iterations on the jump path 5 -> 16-19 (the lookahead stages
+//    that see the jump are in the linear region at every step) and sprint RMSE ratios 0.08 ->
+//    0.17; the same with that stage's second-order terms by forward differences of C^T g (exact
+//    at a large error, where the BCH terms leave out d Jr^-1(e) and the base's own exponential):
+//    step 0 of the holonomic helix 200 -> 17-28 iterations, the jump path again 14-15; eigenvalue
+//    magnitudes for an indefinite free block (saddle-free Newton): steady plans broke (an RMSE of
+//    a path reached exactly 0 -> 26 mm); a penalty radius doubling to 3.2 after whole clipped
+//    steps: the 1.5 m jump in 13-19 iterations (39-48), no change on the planner's transients; the
+//    new second-to-last stage warm-started with the previous plan's second-to-last multiplier
+//    (the last one's now jumps by ~0.9 at the first update): the same iterations.
 
 #include "horizon_solver.hpp"
 
