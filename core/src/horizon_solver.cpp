@@ -109,8 +109,8 @@
 //    0.17; the same with that stage's second-order terms by forward differences of C^T g (exact
 //    at a large error, where the BCH terms leave out d Jr^-1(e) and the base's own exponential):
 //    step 0 of the holonomic helix 200 -> 17-28 iterations, the jump path again 14-15; eigenvalue
-//    magnitudes for an indefinite free block (saddle-free Newton): steady plans broke (an RMSE of
-//    a path reached exactly 0 -> 26 mm); a penalty radius doubling to 3.2 after whole clipped
+//    magnitudes for an indefinite free block (saddle-free Newton): the holonomic jump's RMSE ratio
+//    0.50 -> 4.1, its median iterations 5 -> 200; a penalty radius doubling to 3.2 after whole clipped
 //    steps: the 1.5 m jump in 13-19 iterations (39-48), no change on the planner's transients; the
 //    new second-to-last stage warm-started with the previous plan's second-to-last multiplier
 //    (the last one's now jumps by ~0.9 at the first update): the same iterations.
