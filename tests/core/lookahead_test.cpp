@@ -532,26 +532,60 @@ TEST(Lookahead, TenStepsKeepUpWithAGoalFasterThanTheBase) {
 }
 
 TEST(Lookahead, TenStepsNoWorseThanGreedyOnThePaperPathsAtTheirDt) {
-  // The paper's six cases at dt 0.1 (Table I's): lookahead 10's whole-path position RMSE is at
-  // most greedy's. The start transient decides it; its first step starts from the greedy plan
+  // The paper's twelve runs. At dt 0.1 (Table I's six) lookahead 10's whole-path position RMSE is
+  // at most greedy's. The start transient decides it; its first step starts from the greedy plan
   // over the horizon (planner.cpp). Before, when it started from the history held over the
   // stages, the differential-drive vertical helix and sine came out 1.054x and 1.027x greedy's.
+  // (At dt 0.2 the differential-drive vertical helix is 1.002x: its one transient step trades
+  // 0.2 mm of its own error for the stages after it, where greedy is exact from the next step.)
+  // On all twelve the steady state is exact and within the greedy plan's jerk limits
+  // (planner_test.cpp PaperCase) to the last step: until the horizon's end was continued past
+  // the last goal (planner.cpp extend_horizon), the last second's joint jerk reached 6-60 rad/s^3.
   int cases = 0;
   for (const auto& run : testing::paper_runs()) {
-    if (run.dt != 0.1) continue;
-    const char* robot = run.robot.c_str();
-    const char* name = run.path_name.c_str();
-    const Planned greedy = plan(run.model, run.path, 0.1, 1, optim::zero_state(*run.model));
-    const Planned ahead = plan(run.model, run.path, 0.1, 10, optim::zero_state(*run.model));
-    EXPECT_LE(ahead.metrics.whole.position_rmse, greedy.metrics.whole.position_rmse + 1e-9) << robot << " " << name;
-    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << robot << " " << name;
-    EXPECT_LE(ahead.metrics.steady.max_position_error, 1e-6) << robot << " " << name;
-    std::printf("%s %s dt 0.1: position RMSE greedy %.5f lookahead 10 %.5f (%.3fx)\n", robot, name,
-                greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
-                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse);
+    const std::string what = run.robot + " " + run.path_name + (run.dt < 0.15 ? " dt 0.1" : " dt 0.2");
+    const Planned greedy = plan(run.model, run.path, run.dt, 1, optim::zero_state(*run.model));
+    const Planned ahead = plan(run.model, run.path, run.dt, 10, optim::zero_state(*run.model));
+    if (run.dt == 0.1) {
+      EXPECT_LE(ahead.metrics.whole.position_rmse, greedy.metrics.whole.position_rmse + 1e-9) << what;
+    }
+    EXPECT_EQ(ahead.metrics.bound_violations, 0u) << what;
+    EXPECT_LE(ahead.metrics.steady.max_position_error, 1e-6) << what;
+    EXPECT_LE(ahead.metrics.steady_max_joint_jerk, 5.0) << what;
+    EXPECT_LE(ahead.metrics.steady_max_base_jerk, 5.0) << what;
+    EXPECT_EQ(ahead.steps.back().horizon, 1) << what;  // the known goals' horizon still shrinks
+    std::printf("%s: position RMSE greedy %.5f lookahead 10 %.5f (%.3fx), steady jerk joint %.2f base %.2f\n",
+                what.c_str(), greedy.metrics.whole.position_rmse, ahead.metrics.whole.position_rmse,
+                ahead.metrics.whole.position_rmse / greedy.metrics.whole.position_rmse,
+                ahead.metrics.steady_max_joint_jerk, ahead.metrics.steady_max_base_jerk);
     ++cases;
   }
-  EXPECT_EQ(cases, 6);
+  EXPECT_EQ(cases, 12);
+}
+
+TEST(Lookahead, AShortPreviewIsNotExtendedAndAShrinkingOneIs) {
+  // A Track client that sends two goals ahead at every step with lookahead 10 gets a horizon of
+  // three, the plan of lookahead 3 bit for bit (Plan at N = 3 also continues its last goals the
+  // same way); the horizon is continued past the known goals only where they run out before the
+  // last step's horizon did.
+  const auto m = builtin("holonomic_ur5e");
+  path::GeneratorParams gp;
+  gp.dt = 0.1;
+  gp.duration = 3.0;
+  const auto path = *path::generate("sine", gp);
+  const Planned three = plan(m, path, 0.1, 3, optim::zero_state(*m));
+  optim::PlannerOptions opt;
+  opt.dt = 0.1;
+  opt.lookahead = 10;
+  auto planner = std::move(optim::StepPlanner::create(m, opt, optim::zero_state(*m))).value();
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    const std::size_t ahead = std::min<std::size_t>(2, path.size() - 1 - k);
+    const auto preview = std::span<const path::TimedPose>(path).subspan(k + 1, ahead);
+    const double h = k == 0 ? 0.1 : path[k].t - path[k - 1].t;
+    const auto r = planner.step(path[k].pose, path[k].t, h, preview);
+    EXPECT_EQ(r.horizon, static_cast<int>(ahead) + 1) << "step " << k;
+    EXPECT_EQ(r.u, three.steps[k].u) << "step " << k;
+  }
 }
 
 TEST(Lookahead, DeterministicBitForBit) {

@@ -103,8 +103,10 @@ struct PlannerOptions {
   /// u(k+N-1) against goals k ... k+N-1 with the same per-step terms and the same per-step box
   /// chained through the horizon, and applies u(k); the next step starts from that plan shifted
   /// by one. The horizon is the goals the planner is given ahead of this one (StepPlanner::step's
-  /// preview, the rest of the path in run()): it shrinks near the end of a path. A horizon of one
-  /// goal is the greedy step. Needs algorithm kNewton (planner.hpp "Lookahead").
+  /// preview, the rest of the path in run()): it shrinks near the end of a path (where the solve
+  /// continues the last known goals with the path's last motion, so the plan's end is as smooth
+  /// as its middle). A horizon of one goal is the greedy step. Needs algorithm kNewton (planner.hpp
+  /// "Lookahead").
   /// Default 1, by measurement (README "Why the default is 1"; step_stats lookahead): where the
   /// goals are reachable the greedy step is exact and lookahead only lowers the start transient's
   /// RMSE (0.89-1.00x at N = 3..10), at 12x (N = 3) to 43x (N = 10) the time per step; it pays

@@ -65,13 +65,19 @@
 /// the stages' base velocities, and the per-step box chained: stage i's velocity and acceleration
 /// bounds are relative to stages i-1 and i-2. It applies u_0 and keeps the rest, shifted by one,
 /// as the next step's warm start. M = 1 is the greedy step itself (same solver, same result).
+/// Where the known goals run out before the last step's horizon did (the end of a path, a
+/// shorter preview), the solve continues them past the last known goal with the path's last
+/// motion (planner.cpp extend_horizon), as a terminal term: the horizon's free end then stays as
+/// far from the applied step as before (without it, following a plan to its end put joint jerks
+/// of 6-60 rad/s^3 into the last second of the paper paths at N = 10; with it <= 1.7, as
+/// mid-path). StepResult::horizon counts the known goals: it shrinks to 1 at a path's end.
 /// Solver (horizon_solver.cpp): an augmented Lagrangian of each stage's exact penalty (so a stage
 /// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off) with
 /// one projected Gauss-Newton step per multiplier update, whose iterates satisfy every stage's
 /// chained box exactly (a sequential projection, stage by stage), and Newton steps by a Riccati
 /// recursion over the stages: linear in M, not a dense solve over M n variables. Cost
-/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.33-1.4 ms on the paper
-/// paths, 30-275x the greedy step's in the same run (median over the runs 72x), p99 0.65-20 ms
+/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.19-0.46 ms on the paper
+/// paths, 26-52x the greedy step's in the same run (median over the runs 42.5x), p99 0.4-16 ms
 /// (issue 13's targets, <= 15x and p99 <= 1 ms, are not met yet).
 
 #include <functional>
