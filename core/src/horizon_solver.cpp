@@ -113,7 +113,13 @@
 //    0.50 -> 4.1, its median iterations 5 -> 200; a penalty radius doubling to 3.2 after whole clipped
 //    steps: the 1.5 m jump in 13-19 iterations (39-48), no change on the planner's transients; the
 //    new second-to-last stage warm-started with the previous plan's second-to-last multiplier
-//    (the last one's now jumps by ~0.9 at the first update): the same iterations.
+//    (the last one's now jumps by ~0.9 at the first update): the same iterations. In a steady
+//    step at the wrist singularity (the holonomic sine at dt 0.1, N = 10: 8 steps at the
+//    200-iteration cap, rotation error 2-6e-9 against the 1e-9 tolerance) stage 0's multiplier
+//    converges linearly (each update moves it by rho |c| ~ 2e-4); raising stage 0's rho x10
+//    whenever the inner step is converged and |c_0| fell by less than 4x fixes those 8, but on
+//    the random robots at N = 10 90.96 % converge (91.38 %), and the jump's RMSE ratio rises
+//    0.44 -> 0.48: left.
 
 #include "horizon_solver.hpp"
 
