@@ -494,14 +494,12 @@ class Horizon {
       const lie::Vec3 bw = b.template head<3>(), bv = b.template tail<3>();
       return 0.5 * (y.head<3>().dot(aw.cross(bw)) + y.tail<3>().dot(aw.cross(bv) + av.cross(bw)));
     };
-    {
-      const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
-      const int first_joint = 6 + nb_;
-      for (int a = 0; a < 6 + n_; ++a) {
-        // b starts after a's own exponential: xi (0..5), base (6..6+nb-1), each joint alone.
-        const int b0 = a < 6 ? 6 : a < first_joint ? first_joint : a + 1;
-        for (int b = b0; b < 6 + n_; ++b) st.Lc(a, b) += bracket(wy, st.cols.col(a), st.cols.col(b));
-      }
+    const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
+    const int first_joint = 6 + nb_;
+    for (int a = 0; a < 6 + n_; ++a) {
+      // b starts after a's own exponential: xi (0..5), base (6..6+nb-1), each joint alone.
+      const int b0 = a < 6 ? 6 : a < first_joint ? first_joint : a + 1;
+      for (int b = b0; b < 6 + n_; ++b) st.Lc(a, b) += bracket(wy, st.cols.col(a), st.cols.col(b));
     }
     if (nb_ > 0) {
       lie::Vec6 lx = lie::Vec6::Zero();

@@ -373,7 +373,7 @@ TEST(HorizonSolver, MatchesDenseReferenceOutOfReachWithChainedBoundsActive) {
     // second-order terms were kept in the norm's linear region (horizon_solver.cpp add_curvature).
     if (robot_name == std::string_view("fixed")) continue;
     const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
-    const auto m = robot == "fixed" ? fixed_ur5e() : builtin(robot_name);
+    const auto m = builtin(robot_name);
     const optim::State start = bent_start(*m);
     const lie::SE3 home = kinematics::step_fk(*m, start.world_T_base, start.u, 0.1);
     const lie::SE3 goal(home.rotation(), home.translation() + lie::Vec3(0.3, 1.5, 0.0));
