@@ -165,6 +165,29 @@ void intersect(double& lo, double& hi, double& dlo1, double& dlo2, double& dhi1,
   }
 }
 
+/// How far a joint at distance d from a position limit may move towards it this step (duration h)
+/// and still stop before it at deceleration a: the largest x with d - x >= v^2 / (2 a), v = x / h,
+/// i.e. x = a h^2 (sqrt(1 + 2 d / (a h^2)) - 1) (0 at or beyond the limit); dx: its derivative in d.
+/// The continuous stopping distance v^2 / (2 a) bounds the discrete one (velocity falling by a h
+/// per step) from above, so from any state that meets it the full-deceleration step meets it
+/// again: the box never has to leave the position interval for the acceleration bound.
+void braking_reach(double d, double a, double h, double& x, double& dx) {
+  if (!std::isfinite(d)) {
+    x = model::kInf;
+    dx = 0.0;
+    return;
+  }
+  const double ah2 = a * h * h;
+  if (!(d > 0.0)) {
+    x = 0.0;
+    dx = 0.0;
+    return;
+  }
+  const double r = std::sqrt(1.0 + 2.0 * d / ah2);
+  x = ah2 * (r - 1.0);
+  dx = 1.0 / r;
+}
+
 }  // namespace
 
 void step_box(const model::RobotModel& m, const VecN& u1v, const VecN& u2v, double h, double hp, StepBox& box) {
@@ -200,6 +223,15 @@ void step_box(const model::RobotModel& m, const VecN& u1v, const VecN& u2v, doub
       }
       intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, u1 + h * v.velocity.lower, u1 + h * v.velocity.upper, 1.0,
                 1.0, LimitKind::kVelocity);
+      if (std::isfinite(v.max_acceleration)) {
+        // Braking: the joint must still be able to stop inside its position interval at its
+        // acceleration bound (a side of kind acceleration: the bound leaves no more room).
+        double blo = 0.0, bhi = 0.0, dblo = 0.0, dbhi = 0.0;
+        braking_reach(v.position.upper - u1, v.max_acceleration, h, bhi, dbhi);
+        braking_reach(u1 - v.position.lower, v.max_acceleration, h, blo, dblo);
+        intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, u1 - blo, u1 + bhi, 1.0 - dblo, 1.0 - dbhi,
+                  LimitKind::kAcceleration);
+      }
       intersect(lo, hi, dl1, dl2, dh1, dh2, klo, khi, v.position.lower, v.position.upper, 0.0, 0.0,
                 LimitKind::kPosition);
     }

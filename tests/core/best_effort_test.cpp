@@ -3,28 +3,37 @@
 // zero for some) on every base kind, following paths made as the forward kinematics of smooth
 // joint and base trajectories within the bounds (tests/support/random_robot.hpp), from random
 // start postures. No step fails, converged steps are within the tolerance, plans are
-// deterministic, robots without acceleration limits never leave their bounds, and the
-// generator's paths are reachable by construction. Convergence rates and the distributions of
-// iterations and time are printed by tests/bench/core/step_stats (`step_stats random [--sl2qp]`),
-// not asserted here: today 88.4 % of the steps after the first second converge with the default
-// solver (87.3 % after 3 s), against the 99.9 % (step_stats random, 60 cases, 8100 steps
-// after 1 s). Of its 941 misses 841 end with a bound of their box active, most often a joint's
-// position bound, and 100 with none (best-effort runs where the exact penalty with lambda_e = 25
-// prefers a residual of a few cm). They are not the random start's: started exactly at the
-// generating trajectory's first posture and base pose, 88.1 % converge. 861 of the 941 misses
-// are on mobile bases: the greedy plan resolves
-// the redundancy (base + arm, or 7 joints) by its own motion and posture terms, not as the
-// generating trajectory does, and its posture later meets a joint limit that the generator's
-// never reaches (the misses do not fall after 3 s). Lookahead 10 gives 91.4 %. Neither a
-// stiffer pose weight nor a margin helps (2026-12-23, same 60 cases): lambda_e = 100 turns 96 of
-// the 100 misses with no bound active into misses at a bound (86.95 % overall; they are where
-// the exact penalty prefers a residual to following the goal into an ill-conditioned posture);
-// the singularity margin at weight 1, 10, 30, 100 gives 88.6, 87.8, 86.9, 84.3 %; soft joint
-// position bounds 5-20 % inside the limits (weight 1-100) give 88.7-90.5 %. Until 2026-12-18 a
-// fixed base also started up to 10 cm from the base pose its path was made from, so its paths
-// were not reachable (78.8 % overall; the fixed-base cases' steps after 1 s 68.2 % -> 97.0 %).
-// Since the default solver's penalty Newton step uses a finite-difference Hessian, none of the
-// 60 cases stops at max_iterations.
+// deterministic, plans never leave their bounds, and the generator's paths are reachable by
+// construction. Convergence rates and the distributions of iterations and time are printed by
+// tests/bench/core/step_stats (`step_stats random [--sl2qp]`), not asserted here: today 89.1 %
+// of the steps after the first second converge with the default solver (88.2 % after 3 s),
+// against the 99.9 % (step_stats random, 60 cases, 8100 steps after 1 s; 88.4 % before
+// the box kept joints within braking distance of their limits). Of its 883 misses 782 end with
+// a bound of their box active (a position bound in 407, a velocity bound in 593, an
+// acceleration bound or braking side in 544), and 101 with none (best-effort runs where the
+// exact penalty with lambda_e = 25 prefers a residual of a few cm). They are not the random
+// start's: started exactly at the generating trajectory's first posture and base pose, 88.1 %
+// converge. 804 of the 883 misses are on mobile bases (the differential-drive cases: 72.7 %):
+// the greedy plan resolves the redundancy (base + arm, or 7 joints) by its own motion and
+// posture terms, not as the generating trajectory does, and its posture later meets a joint
+// limit that the generator's never reaches (the misses do not fall after 3 s). Lookahead 10
+// gives 91.7 %.
+// Tried and left, same 60 cases. 2026-12-23: lambda_e = 100 turns 96 of the 100 misses with no
+// bound active into misses at a bound (86.95 % overall; they are where the exact penalty
+// prefers a residual to following the goal into an ill-conditioned posture); the singularity
+// margin at weight 1, 10, 30, 100 gives 88.6, 87.8, 86.9, 84.3 %; soft joint position bounds
+// 5-20 % inside the limits (weight 1-100) 88.7-90.5 %. 2026-12-24 (before the braking side,
+// 88.38 %): SQP steps kept where their multiplier exceeds 1 by raising the merit's penalty
+// parameter above it (the textbook SQP rule) converge 4 more steps (88.43 %) but put a
+// holonomic sine step at the UR5e's wrist singularity at the 200-iteration cap; a pull of the
+// goal towards where the posture puts the end effector in the base's plane (base placement,
+// weight 0.1-100) 88.4-88.5 %, 81.0 % at 100; posture weights x1/3 and x10/3 on the base 87.9
+// and 77.1 %, on the joints 86.6 and 86.1 % (x10: 69.1 %); motion weights x0.3 and x3 89.0 and
+// 86.6 %; on the differential-drive cases lookahead 10, 20, 40: 85.0, 86.4, 80.5 %.
+// Until 2026-12-18 a fixed base also started up to 10 cm from the base pose its path was made
+// from, so its paths were not reachable (78.8 % overall; the fixed-base cases' steps after 1 s
+// 68.2 % -> 97.0 %). Since the default solver's penalty Newton step uses a finite-difference
+// Hessian, none of the 60 cases stops at max_iterations.
 
 #include <gtest/gtest.h>
 
@@ -145,15 +154,19 @@ TEST_P(RandomRobotsSolver, StepsNeverFail) {
   }
 }
 
-// Without acceleration limits every step's box lies within the variables' own bounds, so a plan
-// never leaves them. (With them, a joint that approaches a position limit faster than it can
-// brake within one step gets a box outside its position interval: the greedy per-step box of
-// planner.hpp, a planner property and not the solver's, which metrics::Metrics reports.)
-TEST_P(RandomRobotsSolver, StepsStayWithinBoundsWithoutAccelerationLimits) {
-  for (const auto& c : all_cases(false)) {
-    const auto steps = plan(c, GetParam());
-    ASSERT_EQ(steps.size(), c.path.size()) << c.description;
-    EXPECT_EQ(metrics::compute(*c.model, steps, c.start, 1.0).bound_violations, 0u) << c.description;
+// Every step's box lies within the variables' own bounds, so a plan never leaves them; with
+// acceleration limits because the box keeps each joint within braking distance of its position
+// limits (planner.hpp "Per-step box"). Before that, a joint that approached a limit faster than
+// it could brake within one step got a box outside its position interval: here 26 steps in 6
+// of the 30 cases (the default solver), on step_stats random's 60 cases 45, by up to 0.17 rad.
+TEST_P(RandomRobotsSolver, StepsStayWithinBounds) {
+  for (bool acceleration_limits : {false, true}) {
+    for (const auto& c : all_cases(acceleration_limits)) {
+      const auto steps = plan(c, GetParam());
+      ASSERT_EQ(steps.size(), c.path.size()) << c.description;
+      EXPECT_EQ(metrics::compute(*c.model, steps, c.start, 1.0).bound_violations, 0u)
+          << c.description << (acceleration_limits ? ", acceleration limits" : "");
+    }
   }
 }
 

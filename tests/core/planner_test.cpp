@@ -284,6 +284,51 @@ TEST(Planner, OptionsErrorsNameTheField) {
       << far.error().message;
 }
 
+TEST(Planner, AJointBrakesBeforeItsPositionLimit) {
+  // One revolute joint, |q| <= 1 rad, |qd| <= 3 rad/s, |qdd| <= 5 rad/s^2, driven at 2.5 rad/s
+  // towards a goal beyond its limit: stopping from 2.5 rad/s takes 0.625 rad. A box of this
+  // step's own bounds let it run on at speed until the acceleration bound, which the box kept
+  // where the two conflicted, carried it out of its interval: to 1.8 rad greedy, 1.6 with
+  // lookahead 5, 20-22 steps violating (before the braking side). It must stop inside.
+  model::RobotModel rm;
+  rm.name = "one_joint";
+  rm.base_kind = model::BaseKind::kFixed;
+  model::Joint j;
+  j.type = model::JointType::kRevolute;
+  j.screw << 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;  // about z through the origin
+  rm.joints.push_back(j);
+  model::Variable v;
+  v.name = "q";
+  v.position = {-1.0, 1.0};
+  v.velocity = {-3.0, 3.0};
+  v.max_acceleration = 5.0;
+  rm.variables.push_back(v);
+  rm.home = lie::SE3(Eigen::Matrix3d::Identity(), lie::Vec3(0.5, 0.0, 0.0));
+  auto m = *model::make_shared_model(rm);
+  const double dt = 0.05;
+  path::Path goals;
+  for (int k = 0; k < 40; ++k) {
+    Eigen::VectorXd u(1);
+    u << std::min(2.5 * std::max(k * dt - 0.2, 0.0), 1.5);  // 2.5 rad/s from t = 0.2 s, held at 1.5
+    goals.push_back({(k + 1) * dt, kinematics::step_fk(*m, lie::SE3(), u, dt)});
+  }
+  for (int lookahead : {1, 5}) {
+    optim::PlannerOptions opt;
+    opt.dt = dt;
+    opt.lookahead = lookahead;
+    optim::State start = optim::zero_state(*m);
+    const auto steps = optim::plan_all(m, goals, opt, start);
+    ASSERT_TRUE(steps.ok()) << steps.error().message;
+    double qmax = -1.0;
+    for (const auto& s : *steps) qmax = std::max(qmax, s.u(0));
+    EXPECT_LE(qmax, 1.0) << "lookahead " << lookahead;
+    EXPECT_GT(qmax, 1.0 - 1e-6) << "it still reaches its limit, lookahead " << lookahead;
+    const auto mt = metrics::compute(*m, *steps, start);
+    EXPECT_EQ(mt.bound_violations, 0u) << "lookahead " << lookahead;
+    EXPECT_LE(mt.whole.variables[0].max_acceleration, 5.0 + 1e-6) << "lookahead " << lookahead;
+  }
+}
+
 TEST(Planner, StartOutsideItsBoundsIsPlannedBackInsideAndFlagged) {
   // The paper's bounds: no joint velocity limit, so an elbow started beyond its position bound
   // is back inside after one step; the step says where it started.

@@ -44,7 +44,15 @@
 /// bounds become box bounds per step):
 ///   base j:  velocity interval  and  |u - u_{k-1}| <= a_max dt
 ///   joint i: position interval, q_{k-1} + dt * velocity interval, and
-///            |q - 2 q_{k-1} + q_{k-2}| <= a_max dt^2
+///            |q - 2 q_{k-1} + q_{k-2}| <= a_max dt^2, and with an a_max the braking side
+///            q - q_{k-1} <= a_max dt^2 (sqrt(1 + 2 (q_upper - q_{k-1}) / (a_max dt^2)) - 1)
+///            (and its mirror at q_lower): the largest step after which the joint can still
+///            stop inside its position interval (velocity v = (q - q_{k-1}) / dt, distance left
+///            >= v^2 / (2 a_max), which bounds the discrete stopping distance). From a state
+///            that meets it, the full-deceleration step meets it again, so a plan from rest never
+///            leaves the position interval for its acceleration bound (before, the rate bound
+///            won and joints ran up to 0.8 rad past a limit); ActiveBound reports that side as
+///            kind acceleration.
 /// If the history itself is outside the bounds (a measured state), the rate bounds are kept and
 /// the position/velocity interval is relaxed towards them: the step moves back inside as fast as
 /// the rate bounds allow (inside at once when they allow it), and the box is never empty.

@@ -46,7 +46,8 @@ std::string_view to_string(LimitKind k) noexcept;  ///< "position", "velocity", 
 Result<LimitKind> parse_limit_kind(std::string_view text);
 
 /// A variable whose solved value ended at a side of this step's box, and which limit made that
-/// side. For a step that did not converge this says why: a goal out of reach within this step's
+/// side (kAcceleration for a joint also where its braking side made it: planner.hpp "Per-step
+/// box"). For a step that did not converge this says why: a goal out of reach within this step's
 /// speed limits (start transient, a jump, a base that fell behind) has velocity or acceleration
 /// bounds active; a goal outside the robot's workspace has none (or only position bounds).
 struct ActiveBound {
