@@ -120,6 +120,24 @@
 //    whenever the inner step is converged and |c_0| fell by less than 4x fixes those 8, but on
 //    the random robots at N = 10 90.96 % converge (91.38 %), and the jump's RMSE ratio rises
 //    0.44 -> 0.48: left.
+//    Found and left (2026-12-24, random robots, N = 10): the hold pass below tests a free
+//    variable's step against 0, but a rate-bound side moves with the stages before (the pin's
+//    derivatives), so a variable at a side that rises faster than its step is still pushed by
+//    the projection, at first order: the merit rises along a descent direction and the solve
+//    stops after kMaxStalls with stage 0 up to 5e-5 from a reachable goal (264 steps after 1 s
+//    end best-effort with no bound active at stage 0). Testing the step against the side's own
+//    motion, with an epsilon-active set (1e-5 relative instead of 1e-12; Bertsekas 1982):
+//    converged after 1 s 91.7 -> 95.7 % (1e-12: 93.3 %), the jump's RMSE ratios 0.44 / 0.50 ->
+//    0.42 / 0.46 and the holonomic sprint's 0.016 -> 0.003, the paper runs unchanged. Left
+//    because the solves those stalls used to end early now run on: a stage in the norm's linear
+//    region converges linearly, and the jump and sprint tests get steps at the 200-iteration
+//    cap (the holonomic jump: steps 22, 62; the sprint: 22 differential drive, 18 holonomic).
+//    Stops for a flat |c_0| (stage 0 out of reach, |c_0| within 1e-3 over 10 iterations) and a
+//    creeping one (within 0.5x over 10, steps below 1e-6) end all but one: the holonomic
+//    sprint's step 18, where
+//    stage 0 is within 1e-8 of its goal and moves ~1e-4 per iteration in its null space while
+//    a later stage's best-effort trade-off drifts. The way on: a faster method for stages in the
+//    linear region (the transients above), then this fix.
 
 #include "horizon_solver.hpp"
 
