@@ -8,8 +8,9 @@
 //                     [--lookahead N]         generator of tests/core/best_effort_test.cpp), by
 //                                            default greedy (lookahead 1): iterations and time
 //                                            distribution, convergence after the first second
-//                                            and after 3 s, and the cases whose every step
-//                                            converges after each
+//                                            and after 3 s, the cases whose every step
+//                                            converges after each, and the steps outside a
+//                                            bound (45 before the braking side, planner.hpp)
 //
 //   step_stats lookahead [--lookahead N]     greedy against lookahead N (default 10), in the same
 //                                            run: the twelve paper runs and the jump path
@@ -144,6 +145,7 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
   Histogram hist_all, hist_late;
   std::vector<double> times;
   std::size_t late = 0, late_converged = 0, maxit = 0, late_unexplained = 0;
+  std::size_t violations = 0;  // steps outside a bound (metrics::Metrics::bound_violations)
   std::size_t later = 0, later_converged = 0;   // t >= 3 s
   int cases_all_late = 0, cases_all_later = 0;  // cases with every step after 1 s / 3 s converged
   std::map<std::string, std::size_t> late_reasons;  // non-converged steps after 1 s, by status and bound kinds
@@ -163,6 +165,7 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
     opt.lookahead = lookahead;
     if (g_singularity_weight >= 0.0) opt.singularity_weight = g_singularity_weight;
     const auto steps = plan_min_time(c.model, c.path, opt, c.start, repeat);
+    violations += metrics::compute(*c.model, steps, c.start, 1.0).bound_violations;
     if (verbose) {
       int conv = 0, total = 0, itmax = 0;
       double err = 0.0;
@@ -226,6 +229,7 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
   fmt::print("iterations, all steps:{}\n", hist_all.str());
   fmt::print("iterations, t >= 1 s:{}\n", hist_late.str());
   fmt::print("max_iterations steps: {}\n", maxit);
+  fmt::print("steps outside a bound: {}\n", violations);
   for (const auto& [why, count] : late_reasons) fmt::print("t >= 1 s, not converged: {:5} {}\n", count, why);
   fmt::print("t >= 1 s, not converged with no active bound: {}\n", late_unexplained);
   fmt::print("t >= 1 s: {} of {} converged ({:.3f} %); largest error {:.3e} at {}\n", late_converged, late,
