@@ -134,10 +134,9 @@
 //    cap (the holonomic jump: steps 22, 62; the sprint: 22 differential drive, 18 holonomic).
 //    Stops for a flat |c_0| (stage 0 out of reach, |c_0| within 1e-3 over 10 iterations) and a
 //    creeping one (within 0.5x over 10, steps below 1e-6) end all but one: the holonomic
-//    sprint's step 18, where
-//    stage 0 is within 1e-8 of its goal and moves ~1e-4 per iteration in its null space while
-//    a later stage's best-effort trade-off drifts. The way on: a faster method for stages in the
-//    linear region (the transients above), then this fix.
+//    sprint's step 18, where stage 0 is within 1e-8 of its goal and moves ~1e-4 per iteration
+//    in its null space while a later stage's best-effort trade-off drifts. The way on: a faster
+//    method for stages in the linear region (the transients above), then this fix.
 
 #include "horizon_solver.hpp"
 
@@ -196,7 +195,7 @@ void braking_reach(double d, double a, double h, double& x, double& dx) {
     return;
   }
   const double ah2 = a * h * h;
-  if (!(d > 0.0)) {
+  if (!(d > 0.0) || !(ah2 > 0.0)) {  // at or beyond the limit, or (underflow) no deceleration at all
     x = 0.0;
     dx = 0.0;
     return;
