@@ -128,7 +128,7 @@
 //    end best-effort with no bound active at stage 0). Testing the step against the side's own
 //    motion, with an epsilon-active set (1e-5 relative instead of 1e-12; Bertsekas 1982):
 //    converged after 1 s 91.7 -> 95.7 % (1e-12: 93.3 %), the jump's RMSE ratios 0.44 / 0.50 ->
-//    0.42 / 0.46 and the holonomic sprint's 0.016 -> 0.003, the paper runs unchanged. Left
+//    0.42 / 0.46 and the holonomic sprint's 0.016 -> 0.003-0.005, the paper runs unchanged. Left
 //    because the solves those stalls used to end early now run on: a stage in the norm's linear
 //    region converges linearly, and the jump and sprint tests get steps at the 200-iteration
 //    cap (the holonomic jump: steps 22, 62; the sprint: 22 differential drive, 18 holonomic).
