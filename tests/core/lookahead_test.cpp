@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <random>
 #include <string_view>
 #include <vector>
 
@@ -561,6 +563,135 @@ TEST(Lookahead, TenStepsNoWorseThanGreedyOnThePaperPathsAtTheirDt) {
     ++cases;
   }
   EXPECT_EQ(cases, 12);
+}
+
+/// The UR5e's reach from its shoulder S (where the pan and lift axes meet): a proven upper bound
+/// on max_q d(q), d = |x|, x = p_ee(q) - S, by branch and bound. The pan and lift rotate about
+/// axes through S and wrist_3's axis passes through the end effector, so d depends on the elbow,
+/// wrist_1 and wrist_2 angles only. Bounds, from the screw chain: |x_i| = |w_i x (p_ee - p_i)| <=
+/// R_i, the length of the rigid chain from joint i's axis point to the end effector (consecutive
+/// axis points keep their distance, fixed in the link between them), and |x_ij| <= R_max(i,j); so
+/// |d_i| <= R_i and |d_ij| <= |x_ij| + |x_i| |x_j| / d. A cell c +- h is bounded by the smaller of
+/// d(c) + sum R_i h_i and d(c) + sum |d_i(c)| h_i + 1/2 sum M_ij h_i h_j, M_ij the second-order
+/// bound with the cell's smallest d (its first-order lower bound). The search stops when the best
+/// cell's bound is within 1e-4 m of the best value found, and returns that bound.
+double ur5e_reach_bound(const model::RobotModel& m, const lie::Vec3& S) {
+  const int nj = m.num_joints();
+  std::vector<lie::Vec3> points;  // a point on each joint axis at q = 0, then the end effector
+  for (const auto& j : m.joints) points.push_back(j.screw.head<3>().cross(j.screw.tail<3>()));
+  points.push_back(m.home.translation());
+  std::vector<double> R(static_cast<std::size_t>(nj) + 1, 0.0);
+  for (int i = nj - 1; i >= 0; --i) {
+    const auto k = static_cast<std::size_t>(i);
+    R[k] = (points[k + 1] - points[k]).norm() + R[k + 1];
+  }
+  const int first = 2;  // the elbow; the cell's three angles are joints 2, 3, 4
+  struct Cell {
+    lie::Vec3 c, h;
+    double value, bound;
+    bool operator<(const Cell& o) const { return bound < o.bound; }
+  };
+  const auto cell = [&](const lie::Vec3& c, const lie::Vec3& h) {
+    VecN q = VecN::Zero(nj);
+    q.segment<3>(first) = c;
+    const lie::Vec3 x = kinematics::arm_fk(m, q).translation() - S;
+    const auto J = kinematics::arm_space_jacobian(m, q);  // [w_i; v_i]: dp/dq_i = w_i x p + v_i
+    const double d = x.norm();
+    double lin = 0.0, first_order = d, dmin = d;
+    for (int i = 0; i < 3; ++i) {
+      const auto col = J.col(first + i);
+      const lie::Vec3 xi = col.template head<3>().cross(x + S) + col.template tail<3>();
+      lin += std::abs(x.dot(xi)) / d * h(i);
+      first_order += R[static_cast<std::size_t>(first + i)] * h(i);
+      dmin -= R[static_cast<std::size_t>(first + i)] * h(i);
+    }
+    double bound = first_order;
+    if (dmin > 0.0) {
+      double quad = 0.0;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          const double Ri = R[static_cast<std::size_t>(first + i)], Rj = R[static_cast<std::size_t>(first + j)];
+          quad += (R[static_cast<std::size_t>(first + std::max(i, j))] + Ri * Rj / dmin) * h(i) * h(j);
+        }
+      bound = std::min(bound, d + lin + 0.5 * quad);
+    }
+    return Cell{c, h, d, bound};
+  };
+  std::vector<Cell> heap{cell(lie::Vec3::Zero(), lie::Vec3::Constant(std::numbers::pi))};
+  double best = heap.front().value;
+  while (true) {
+    std::pop_heap(heap.begin(), heap.end());
+    const Cell top = heap.back();
+    heap.pop_back();
+    if (top.bound <= best + 1e-4) return top.bound;
+    int d = 0;
+    for (int i = 1; i < 3; ++i)
+      if (R[static_cast<std::size_t>(first + i)] * top.h(i) > R[static_cast<std::size_t>(first + d)] * top.h(d)) d = i;
+    for (const double side : {-1.0, 1.0}) {
+      lie::Vec3 c = top.c, h = top.h;
+      h(d) *= 0.5;
+      c(d) += side * h(d);
+      heap.push_back(cell(c, h));
+      best = std::max(best, heap.back().value);
+      std::push_heap(heap.begin(), heap.end());
+    }
+  }
+}
+
+TEST(Lookahead, HolonomicTransientsNearTheReachBound) {
+  // On the true UR5e, the reference's holonomic RMSE at dt 0.1 (0.0800 / 0.0227 m on proper
+  // definitions, PAPER.md; it comes from its shoulder-pan typo, planner_test.cpp
+  // BeatsTheReferenceOnItsOwnHolonomicKinematics) is out of any planner's reach: from rest at the
+  // origin, after step k the base has moved at most (k + 1) dt |(vx, vy)|max = (k + 1) 0.283 m, so
+  // the shoulder S is within 0.34 m + that of the origin (horizontally, at its fixed height), and
+  // the end effector within the arm's reach of S. Each step's position error is at least the
+  // goal's distance from that set less the reach. The bound's RMSE is above the reference's on
+  // both paths; every planned step respects it (a check of the bound too); lookahead 10 is within
+  // 1.25x of it (greedy 1.28x / 1.38x; greedy without its velocity headroom 1.27x / 1.32x).
+  const auto m = builtin("holonomic_ur5e");
+  const lie::Vec3 S(0.34, 0.0, 0.384 + 0.163);
+  for (int i = 0; i < 2; ++i) {  // S is on the pan's and the lift's axes: v = -w x S
+    const lie::Vec6& screw = m->joints[static_cast<std::size_t>(i)].screw;
+    EXPECT_LT((screw.tail<3>() + screw.head<3>().cross(S)).norm(), 1e-12) << "joint " << i;
+  }
+  const double reach = ur5e_reach_bound(*m, S);
+  EXPECT_GT(reach, 0.968);  // sampled configurations reach 0.96847 m
+  EXPECT_LT(reach, 0.969);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-2.0 * std::numbers::pi, 2.0 * std::numbers::pi);
+  for (int s = 0; s < 2000; ++s) {  // the bound holds for all six joints free
+    VecN q(6);
+    for (int i = 0; i < 6; ++i) q(i) = angle(rng);
+    ASSERT_LE((kinematics::arm_fk(*m, q).translation() - S).norm(), reach) << "sample " << s;
+  }
+  const double vmax = std::hypot(m->variables[1].velocity.upper, m->variables[2].velocity.upper);
+  const struct {
+    const char* path;
+    double reference;
+  } refs[] = {{"vertical_helix", 0.0800}, {"sine", 0.0227}};
+  for (const auto& ref : refs) {
+    path::GeneratorParams gp;
+    gp.dt = 0.1;
+    const auto path = *path::generate(ref.path, gp);
+    const Planned ahead = plan(m, path, 0.1, 10, optim::zero_state(*m));
+    ASSERT_EQ(ahead.steps.size(), path.size());
+    double sum = 0.0;
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const lie::Vec3 g = path[k].pose.translation();
+      const double r = 0.34 + static_cast<double>(k + 1) * 0.1 * vmax;
+      const double dxy = std::max(0.0, std::hypot(g.x(), g.y()) - r);
+      const double bound = std::max(0.0, std::hypot(dxy, g.z() - S.z()) - reach);
+      EXPECT_GE(ahead.steps[k].position_error, bound - 1e-9) << ref.path << " step " << k;
+      sum += bound * bound;
+    }
+    const double bound_rmse = std::sqrt(sum / static_cast<double>(path.size()));
+    EXPECT_GT(bound_rmse, ref.reference) << ref.path;
+    EXPECT_LE(ahead.metrics.whole.position_rmse, 1.25 * bound_rmse) << ref.path;
+    std::printf("holonomic %s dt 0.1: reach %.5f m, position RMSE bound %.5f (reference %.4f), lookahead 10 %.5f "
+                "(%.3fx the bound)\n",
+                ref.path, reach, bound_rmse, ref.reference, ahead.metrics.whole.position_rmse,
+                ahead.metrics.whole.position_rmse / bound_rmse);
+  }
 }
 
 TEST(Lookahead, AShortPreviewIsNotExtendedAndAShrinkingOneIs) {

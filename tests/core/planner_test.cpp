@@ -90,8 +90,10 @@ TEST(Planner, BeatsTheReferenceOnItsOwnHolonomicKinematics) {
   // (PAPER.md "Robots"): no rotation part, so its pan is a prismatic joint along -y (its v part,
   // 0.34 m per radian of the +-2 pi range: +-2.14 m) with no velocity limit. That sideways reach
   // is what makes its holonomic transients short (RMSE 0.0800 / 0.0227 m at dt 0.1 on proper
-  // definitions); the true UR5e cannot do it, and there our greedy plan is at 0.105 / 0.077 m
-  // (PaperCase leaves those RMSE unchecked). Planned on the reference's kinematics, our planner
+  // definitions); the true UR5e cannot do it (no plan can: lookahead_test.cpp
+  // HolonomicTransientsNearTheReachBound bounds every step's error from below, RMSE 0.0819 / 0.0562
+  // m), and there our greedy plan is at 0.105 / 0.077 m (PaperCase leaves those RMSE unchecked).
+  // Planned on the reference's kinematics, our planner
   // is at or below the reference on all three paths.
   model::RobotModel rm = model::holonomic_ur5e();
   ASSERT_EQ(rm.variables[3].name, "shoulder_pan");
