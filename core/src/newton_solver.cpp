@@ -14,12 +14,15 @@
 //  2. Penalty Newton, when the linearised constraint cannot be met within the box or ||y|| > 1
 //     and the SQP step does not descend phi (the exact penalty prefers a residual, e.g. the start
 //     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
-//     c^T) Jc / ||c|| + the constraint curvature, which after 16 consecutive penalty iterations
-//     is replaced by the finite-difference Hessian of phi (penalty_direction()); it stops once
-//     the Newton decrease is below 1e-8 of phi (kStationarySlope).
+//     c^T) Jc / ||c|| + the constraint curvature, which is replaced by the finite-difference
+//     Hessian of phi (penalty_direction()) after a whole penalty step (inside the trust region,
+//     not cut: the best-effort point's local regime) or 16 consecutive penalty iterations; it
+//     stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12 with the
+//     finite-difference Hessian, kLocalStationarySlope).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
-// branch of the inverse kinematics that the robot is on.
+// branch of the inverse kinematics that the robot is on. It bounds the configuration's move: a
+// joint's step and a base velocity's step times dt, each by kTrustRadius.
 
 #include <Eigen/Cholesky>
 
@@ -35,6 +38,12 @@ namespace {
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
 /// Relative decrease of phi below which a penalty (best-effort) iteration stops.
 constexpr double kStationarySlope = 1e-8;
+/// The same with the finite-difference Hessian in the local regime (penalty_local_), where
+/// Newton converges quadratically and the tighter test costs ~2 iterations: the end point of a
+/// best-effort step is then determined to ~1e-8, not to the ~1e-6 that round-off in the input
+/// moves it by at 1e-8 (two models equal to rounding, tests/python test_client.py: 3.0e-6 apart
+/// at 1e-8 and 1e-10, within 1e-6 at 1e-12).
+constexpr double kLocalStationarySlope = 1e-12;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
 /// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
@@ -77,7 +86,7 @@ class Solver : SqpSolverBase {
         slope = g.dot(d) - cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
-        penalty_direction(u, g, hf, gn, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations);
+        penalty_direction(u, g, hf, gn, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations || penalty_local_);
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
@@ -87,7 +96,8 @@ class Solver : SqpSolverBase {
       // helix at dt 0.2) and changes phi by less than that: 77 -> 51 iterations there, with the
       // RMSE of all twelve paper runs the same to 5 digits. That rate was the shift of the
       // finite-difference Hessian (projected_newton_direction's kShiftFloor): without it, 25.
-      const bool stationary = !sqp && -slope <= kStationarySlope * (1.0 + p_.f(u) + cn);
+      const double stationary_slope = penalty_local_ ? kLocalStationarySlope : kStationarySlope;
+      const bool stationary = !sqp && -slope <= stationary_slope * (1.0 + p_.f(u) + cn);
       if (!(len > 1e-15 * (1.0 + u.lpNorm<Eigen::Infinity>())) || !(slope < 0.0) || stationary) {
         out.status = StepStatus::kBestEffort;  // stationary for phi with c != 0
         break;
@@ -118,12 +128,24 @@ class Solver : SqpSolverBase {
       // 0.2); a cap of 0.4 or 0.6 put the NH horizontal helix at dt 0.2 on a branch with a steady
       // jerk of 145 rad/s^3; the Hessian switch at 6 alone, the H vertical helix at dt 0.2 on one
       // of 5.45 (limit 5).
-      if (len > kTrustRadius) {
-        d *= kTrustRadius / len;
-        slope *= kTrustRadius / len;
+      // The trust region bounds the move of the configuration: a joint's step, and a base
+      // velocity's step times dt (the base moves by u dt, so a velocity step of 0.2 / dt is a
+      // 0.2 m or rad move, like a joint's 0.2 rad). With 0.2 m/s per iteration instead, a base
+      // that had to reach its top speed in one step took one iteration per 0.2 m/s (the
+      // differential-drive sine at dt 0.2: 44 iterations, 25 of them to 5 m/s; now 22).
+      const double move = std::max(d.tail(n_ - nb_).lpNorm<Eigen::Infinity>(),
+                                   nb_ > 0 ? p_.dt * d.head(nb_).lpNorm<Eigen::Infinity>() : 0.0);
+      const bool penalty = !sqp;
+      const bool clipped = move > kTrustRadius;
+      if (clipped) {
+        d *= kTrustRadius / move;
+        slope *= kTrustRadius / move;
         sqp = false;
       }
-      if (!line_search(u, d, slope, p_.f(u) + cn, sqp)) {
+      double alpha = 1.0;
+      const bool stepped = line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha);
+      if (penalty) penalty_local_ = !clipped && alpha == 1.0;
+      if (!stepped) {
         out.status = StepStatus::kBestEffort;
         break;
       }
@@ -161,6 +183,14 @@ class Solver : SqpSolverBase {
   }
 
   int penalty_run_ = 0;  // consecutive penalty iterations
+  /// The last penalty step was a whole Newton step (inside the trust region, not cut by the line
+  /// search): the iteration is in the best-effort point's local regime, where
+  /// penalty_direction()'s analytic Hessian converges linearly and the finite-difference one
+  /// quadratically, so the next penalty iteration takes the latter. Kept only while its steps
+  /// stay whole: near the norm's kink (|c| ~ 5e-4, a bound active) the finite-difference Hessian
+  /// can mislead, and held there it crept to the 200-iteration cap (one random robot's step).
+  bool penalty_local_ = false;
+  const int nb_ = p_.model->num_base();
 
   /// Adds the singularity margin's Hessian where its hinge is active (gn: grad_f's Gauss-Newton
   /// factor, empty where it is not). Not Gauss-Newton's R R^T: a hinge held active on a path
@@ -212,9 +242,22 @@ class Solver : SqpSolverBase {
   /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
   /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
   /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
-  /// Wright §8.1). It is used only after kAnalyticPenaltyIterations consecutive penalty
-  /// iterations: switched on from the first, it lands the holonomic vertical helix at dt 0.2 on
-  /// a different arm configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5). That
+  /// Wright §8.1). It is used after a whole penalty step (penalty_local_), or after
+  /// kAnalyticPenaltyIterations consecutive penalty iterations. Switched on from the
+  /// first iteration, it lands the holonomic vertical helix at dt 0.2 on a different arm
+  /// configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5): far from the best-effort
+  /// point the analytic model leads, near it the exact one converges. With the switch after a
+  /// whole penalty step (and the base's trust region in its own units, run()), on the twelve
+  /// paper runs (step_stats paper --repeat 3, both binaries in one session): the slowest step
+  /// 110-443 us -> 84-220 us, at most 30 iterations (45), p99 above 100 us on 2 runs (4: the
+  /// holonomic vertical helix and sine at dt 0.2, 250 -> 141 and 207 -> 107 us; NH sine 0.2 228
+  /// -> 98, H sine 0.1 139 -> 85), the same RMSE to 5 digits and steady errors (<= 1.2e-9), the
+  /// same steady jerks but on the differential-drive horizontal helix at dt 0.2 (its transient
+  /// ends on another arm configuration: 1.62 -> 2.57 rad/s^3, limit 5); on the
+  /// random robots (step_stats random) p99 224 -> 182 us, max 583 -> 472 us, steps above 16
+  /// iterations 302 -> 33, converged after 1 s 89.10 -> 88.56 % (seed sets 2000 and 3000:
+  /// 86.95 -> 86.69 %, 92.81 -> 92.88 %; the differences all in differential-drive cases,
+  /// which take other branches). That
   /// Hessian is made positive definite on the free variables only, by the least shift
   /// (projected_newton_direction): a shift of the whole H by the 4x-growing tau of
   /// make_positive_definite left it converging linearly (65 steps at the cap on the random

@@ -17,7 +17,8 @@ namespace slithers::optim::detail {
 
 inline constexpr double kArmijo = 1e-4;
 inline constexpr int kMaxBacktracks = 20;
-/// Trust region of one iteration, per variable (rad, m, rad/s, m/s).
+/// Trust region of one iteration, per variable (rad, m, rad/s, m/s; the greedy solver counts a
+/// base velocity's step times dt, newton_solver.cpp).
 inline constexpr double kTrustRadius = 0.2;
 /// Below this step length a step is taken without line search: the merit's change is then below
 /// its own rounding error, and convergence is quadratic, so the next step would be ~step^2.
