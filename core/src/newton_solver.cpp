@@ -254,8 +254,10 @@ class Solver : SqpSolverBase {
   /// -> 98, H sine 0.1 139 -> 85), the same RMSE to 5 digits and steady errors (<= 1.2e-9), the
   /// same steady jerks but on the differential-drive horizontal helix at dt 0.2 (its transient
   /// ends on another arm configuration: 1.62 -> 2.57 rad/s^3, limit 5); on the
-  /// random robots (step_stats random) p99 224 -> 182 us, max 583 -> 472 us, steps above 16
-  /// iterations 302 -> 33, converged after 1 s 89.10 -> 88.56 % (seed sets 2000 and 3000:
+  /// random robots (step_stats random, the binaries alternated twice) p90 37 -> 50 us (the
+  /// tighter local stationarity test: ~2 more iterations a best-effort step), p99 229 -> 175 us,
+  /// max 574-591 -> 429 us, steps above 16 iterations 302 -> 33, converged after 1 s 89.10 ->
+  /// 88.56 % (seed sets 2000 and 3000:
   /// 86.95 -> 86.69 %, 92.81 -> 92.88 %; the differences all in differential-drive cases,
   /// which take other branches). That
   /// Hessian is made positive definite on the free variables only, by the least shift
