@@ -257,10 +257,9 @@ class Solver : SqpSolverBase {
   /// random robots (step_stats random, the binaries alternated twice) p90 37 -> 50 us (the
   /// tighter local stationarity test: ~2 more iterations a best-effort step), p99 229 -> 175 us,
   /// max 574-591 -> 429 us, steps above 16 iterations 302 -> 33, converged after 1 s 89.10 ->
-  /// 88.56 % (seed sets 2000 and 3000:
-  /// 86.95 -> 86.69 %, 92.81 -> 92.88 %; the differences all in differential-drive cases,
-  /// which take other branches). That
-  /// Hessian is made positive definite on the free variables only, by the least shift
+  /// 88.56 % (seed sets 2000 and 3000: 86.95 -> 86.69 %, 92.81 -> 92.88 %; the differences all
+  /// in differential-drive cases, which take other branches). That Hessian is made positive
+  /// definite on the free variables only, by the least shift
   /// (projected_newton_direction): a shift of the whole H by the 4x-growing tau of
   /// make_positive_definite left it converging linearly (65 steps at the cap on the random
   /// robots).
