@@ -28,6 +28,7 @@
 #include "slithers/server/config.hpp"
 #include "slithers/server/model_repository.hpp"
 #include "slithers/server/security.hpp"
+#include "reaction_order.hpp"
 
 namespace slithers::server {
 
@@ -161,8 +162,14 @@ std::chrono::system_clock::time_point call_deadline(const grpc::CallbackServerCo
 template <class Base>
 class Refusal final : public Base {
  public:
-  explicit Refusal(const Status& status) { this->Finish(convert::to_grpc_status(status)); }
-  void OnDone() override { delete this; }
+  explicit Refusal(const Status& status) {
+    const ReactionScope reaction(this);
+    this->Finish(convert::to_grpc_status(status));
+  }
+  void OnDone() override {
+    after_all_reactions(this);
+    delete this;
+  }
 };
 
 }  // namespace slithers::server

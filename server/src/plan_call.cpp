@@ -17,6 +17,7 @@
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/server/logging.hpp"
 #include "slithers/server/requests.hpp"
+#include "reaction_order.hpp"
 
 namespace slithers::server {
 namespace {
@@ -50,6 +51,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
   }
 
   void OnWriteDone(bool ok) override {
+    const ReactionScope reaction(this);
     {
       std::lock_guard l(mu_);
       write_in_flight_ = false;
@@ -59,9 +61,13 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
     pump();
   }
 
-  void OnCancel() override { stop(Stop::kClient); }
+  void OnCancel() override {
+    const ReactionScope reaction(this);
+    stop(Stop::kClient);
+  }
 
   void OnDone() override {
+    after_all_reactions(this);
     if (thread_.joinable()) thread_.join();
     shared_.admission.remove_call(this);
     slot_.release();

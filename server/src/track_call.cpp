@@ -14,6 +14,7 @@
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/server/logging.hpp"
 #include "slithers/server/requests.hpp"
+#include "reaction_order.hpp"
 
 namespace slithers::server {
 namespace {
@@ -23,12 +24,14 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
  public:
   TrackReactor(Shared& shared, grpc::CallbackServerContext* ctx, Clock::time_point t0)
       : shared_(shared), ctx_(ctx), t0_(t0), peer_(ctx->peer()) {
+    const ReactionScope reaction(this);
     deadline_ = call_deadline(*ctx_, shared_.config.max_track_seconds, &deadline_by_ceiling_);
     shared_.admission.add_call(this);
     StartRead(&request_);
   }
 
   void OnReadDone(bool ok) override {
+    const ReactionScope reaction(this);
     touch();
     if (!ok) {  // the client closed its side (or the call died, or on_tick cancelled it)
       const int why = timed_out_.load();
@@ -72,6 +75,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   }
 
   void OnWriteDone(bool ok) override {
+    const ReactionScope reaction(this);
     if (!ok) {
       finish(Error{Code::kCancelled, "client went away"});
       return;
@@ -81,6 +85,7 @@ class TrackReactor final : public grpc::ServerBidiReactor<v1::TrackRequest, v1::
   }
 
   void OnDone() override {
+    after_all_reactions(this);
     shared_.admission.remove_call(this);
     slot_.release();
     shared_.admission.release();
