@@ -34,6 +34,17 @@ std::size_t plan_bytes(const PlanJob& job) {
   return job.path.capacity() * kPerPoseBytes + (kPlanQueueCapacity + job.batch) * kQueuedStepBytes;
 }
 
+/// Hands glibc's free pages back to the system. Not in sanitizer builds: their allocator replaces
+/// glibc's, whose arenas then stay uninitialised until malloc_trim initialises them lazily, and
+/// that is not thread-safe (glibc 2.36 marks malloc initialised before it sets up the bins). Under
+/// TSan, ClientFaults.KilledClientProcessFreesItsCalls (tests/fault), which ends several Plan
+/// calls at once, crashed in mtrim reading a bin that was not set up yet.
+void trim_allocator() {
+#if !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
+  ::malloc_trim(0);
+#endif
+}
+
 class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, public StoppableCall {
  public:
   PlanReactor(Shared& shared, grpc::CallbackServerContext* ctx, PlanJob job, optim::StepPlanner planner,
@@ -78,7 +89,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse>, pub
     // The path and the queue are freed now; a large call hands its pages back to the system
     // (glibc keeps freed memory in its arenas otherwise: RSS stayed at 339-524 MB after 16
     // cancelled 100 000-pose plans).
-    if (reserved >= kTrimAfterBytes) ::malloc_trim(0);
+    if (reserved >= kTrimAfterBytes) trim_allocator();
     admission.unreserve(reserved);
     admission.release();
   }
