@@ -18,7 +18,8 @@
 //     Hessian of phi (penalty_direction()) after a whole penalty step (inside the trust region,
 //     not cut: the best-effort point's local regime) or 16 consecutive penalty iterations; it
 //     stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12 with the
-//     finite-difference Hessian, kLocalStationarySlope).
+//     finite-difference Hessian, kLocalStationarySlope). In that local regime the SQP direction
+//     is not tried again until ||c|| has halved (kSqpRetryResidual).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
 // branch of the inverse kinematics that the robot is on. It bounds the configuration's move: a
@@ -46,6 +47,17 @@ constexpr double kStationarySlope = 1e-8;
 constexpr double kLocalStationarySlope = 1e-12;
 /// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
 constexpr int kAnalyticPenaltyIterations = 16;
+/// In the penalty iteration's local regime (penalty_local_) the SQP direction is tried again only
+/// once ||c|| fell below this fraction of its value at the last try: towards a best-effort point
+/// ||c|| settles at its residual and every SQP step there was rejected (the same iterations on
+/// the twelve paper runs and the 60 random robots but one step, 807 -> 806 steps of 5-8), while
+/// a goal that comes within reach (||c|| -> 0) gets its SQP step back. Measured against trying it
+/// every iteration, the two alternated twice in one session: paper runs (step_stats paper
+/// --repeat 3) p99 of the holonomic vertical helix 83 -> 60 us (dt 0.1), 140 -> 110 us (dt 0.2),
+/// of the holonomic sine 85 -> 60 us (0.1), 106 -> 94 us (0.2), medians the same, RMSE the same
+/// to 5 digits; random robots (step_stats random) p90 51 -> 40 us, p99 178-184 -> 149-150 us,
+/// max 436-451 -> 348-379 us, converged after 1 s 88.556 % both.
+constexpr double kSqpRetryResidual = 0.5;
 /// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
 constexpr double kMarginHessianLag = 0.05;
 
@@ -67,15 +79,22 @@ class Solver : SqpSolverBase {
       const double cn = c_.norm();
       VecN d;
       double slope;  // directional derivative of phi along d
-      MatN H = MatN::Zero(n_, n_);
-      H.diagonal() = hf;
-      add_margin_hessian(u, gn, H);
-      add_constraint_curvature(y, H);
-      const double gamma = augment(H);
+      // The SQP direction (its Hessian, augmentation and active-set solve), except in the
+      // penalty iteration's local regime, where the exact penalty prefers the residual and the
+      // SQP step is rejected anyway, until ||c|| has halved since it was last tried (kSqpRetryResidual).
       lie::Vec6 y_qp;
-      bool sqp = sqp_direction(u, g, H, d, y_qp);
-      // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
-      if (sqp) y_qp -= gamma * c_;
+      bool sqp = false;
+      if (!(penalty_local_ && cn > kSqpRetryResidual * cn_at_sqp_)) {
+        cn_at_sqp_ = cn;
+        MatN H = MatN::Zero(n_, n_);
+        H.diagonal() = hf;
+        add_margin_hessian(u, gn, H);
+        add_constraint_curvature(y, H);
+        const double gamma = augment(H);
+        sqp = sqp_direction(u, g, H, d, y_qp);
+        // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
+        if (sqp) y_qp -= gamma * c_;
+      }
       // With ||y|| > 1 the SQP step is still taken where it descends phi (slope g^T d - ||c||
       // < 0, as the constraint's linearisation is met): far from the solution, the linearised
       // QP's multiplier exceeds 1 transiently while the step itself is good.
@@ -183,6 +202,7 @@ class Solver : SqpSolverBase {
   }
 
   int penalty_run_ = 0;  // consecutive penalty iterations
+  double cn_at_sqp_ = 0.0;  // ||c|| where the SQP direction was last tried
   /// The last penalty step was a whole Newton step (inside the trust region, not cut by the line
   /// search): the iteration is in the best-effort point's local regime, where
   /// penalty_direction()'s analytic Hessian converges linearly and the finite-difference one
