@@ -15,8 +15,8 @@
 //     and the SQP step does not descend phi (the exact penalty prefers a residual, e.g. the start
 //     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
 //     c^T) Jc / ||c|| + the constraint curvature, which is replaced by the finite-difference
-//     Hessian of phi (penalty_direction()) after a whole penalty step (inside the trust region,
-//     not cut: the best-effort point's local regime) or 16 consecutive penalty iterations; it
+//     Hessian of phi (penalty_direction()) after a penalty step inside the trust region (the
+//     best-effort point's local regime; penalty_local_) or 16 consecutive penalty iterations; it
 //     stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12 with the
 //     finite-difference Hessian, kLocalStationarySlope). In that local regime the SQP direction
 //     is not tried again until ||c|| has halved (kSqpRetryResidual).
@@ -105,7 +105,8 @@ class Solver : SqpSolverBase {
         slope = g.dot(d) - cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
-        penalty_direction(u, g, hf, gn, cn, d, ++penalty_run_ > kAnalyticPenaltyIterations || penalty_local_);
+        exact_ = ++penalty_run_ > kAnalyticPenaltyIterations || penalty_local_;
+        penalty_direction(u, g, hf, gn, cn, d, exact_);
         slope = (g + Jc_.transpose() * (c_ / cn)).dot(d);
       }
       const double len = d.lpNorm<Eigen::Infinity>();
@@ -163,7 +164,7 @@ class Solver : SqpSolverBase {
       }
       double alpha = 1.0;
       const bool stepped = line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha);
-      if (penalty) penalty_local_ = !clipped && alpha == 1.0;
+      if (penalty) penalty_local_ = !clipped && (alpha == 1.0 || !exact_);
       if (!stepped) {
         out.status = StepStatus::kBestEffort;
         break;
@@ -202,13 +203,25 @@ class Solver : SqpSolverBase {
   }
 
   int penalty_run_ = 0;  // consecutive penalty iterations
+  bool exact_ = false;  // the last penalty direction used the finite-difference Hessian
   double cn_at_sqp_ = 0.0;  // ||c|| where the SQP direction was last tried
-  /// The last penalty step was a whole Newton step (inside the trust region, not cut by the line
-  /// search): the iteration is in the best-effort point's local regime, where
-  /// penalty_direction()'s analytic Hessian converges linearly and the finite-difference one
-  /// quadratically, so the next penalty iteration takes the latter. Kept only while its steps
-  /// stay whole: near the norm's kink (|c| ~ 5e-4, a bound active) the finite-difference Hessian
-  /// can mislead, and held there it crept to the 200-iteration cap (one random robot's step).
+  /// The last penalty step was inside the trust region and either whole (not cut by the line
+  /// search) or an analytic-Hessian step: the iteration is in the best-effort point's local
+  /// regime, where penalty_direction()'s analytic Hessian converges linearly (or, where the line
+  /// search cuts its steps, zig-zags) and the finite-difference one quadratically, so the next
+  /// penalty iteration takes the latter. Kept only while the finite-difference steps stay whole:
+  /// near the norm's kink (|c| ~ 5e-4, a bound active) that Hessian can mislead, and held there
+  /// it crept to the 200-iteration cap (one random robot's step). The analytic steps that the
+  /// line search cut used to wait for kAnalyticPenaltyIterations: the holonomic vertical helix
+  /// at dt 0.1 zig-zagged at |c| = 20.48-20.51 with steps cut to 1/8-1/4 for 9 iterations of
+  /// its second step (19 -> 11 iterations now, the run's slowest step 186-189 -> 107-108 us,
+  /// step_stats paper --repeat 3 with the two alternated twice; the other paper runs take the
+  /// same iterations, RMSE the same to 4 digits; the random robots' step times the same within
+  /// the noise).
+  /// Random robots (step_stats random): converged after 1 s 88.56 -> 88.86 % (the
+  /// differential-drive cases 71.2 -> 72.2 %), none above 32 iterations (1), lookahead 10 91.36
+  /// -> 91.58 %; other seed sets (random_case(2000 + i), (3000 + i)) 86.69 -> 86.67 %, 92.88 ->
+  /// 92.91 %.
   bool penalty_local_ = false;
   const int nb_ = p_.model->num_base();
 
@@ -262,7 +275,7 @@ class Solver : SqpSolverBase {
   /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
   /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
   /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
-  /// Wright §8.1). It is used after a whole penalty step (penalty_local_), or after
+  /// Wright §8.1). It is used in the local regime (penalty_local_), or after
   /// kAnalyticPenaltyIterations consecutive penalty iterations. Switched on from the
   /// first iteration, it lands the holonomic vertical helix at dt 0.2 on a different arm
   /// configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5): far from the best-effort

@@ -5,21 +5,22 @@
 // start postures. No step fails, converged steps are within the tolerance, plans are
 // deterministic, plans never leave their bounds, and the generator's paths are reachable by
 // construction. Convergence rates and the distributions of iterations and time are printed by
-// tests/bench/core/step_stats (`step_stats random [--sl2qp]`), not asserted here: today 88.6 %
-// of the steps after the first second converge with the default solver (87.5 % after 3 s),
+// tests/bench/core/step_stats (`step_stats random [--sl2qp]`), not asserted here: today 88.9 %
+// of the steps after the first second converge with the default solver (87.9 % after 3 s),
 // against the 99.9 % (step_stats random, 60 cases, 8100 steps after 1 s; 89.1 % before
 // the best-effort iteration's trust region and Hessian switch of 2026-12-24, newton_solver.cpp,
 // whose differential-drive cases take other branches; 88.4 % before the box kept joints within
-// braking distance of their limits). Of its 927 misses 829 end with a bound of their box active
-// (a position bound in 433, a velocity bound in 636, an acceleration bound or braking side in
-// 585), and 98 with none (best-effort runs where the exact penalty with lambda_e = 25 prefers a
+// braking distance of their limits; 88.6 % before its Hessian switch after cut analytic steps,
+// newton_solver.cpp penalty_local_). Of its 902 misses 799 end with a bound of their box active
+// (a position bound in 408, a velocity bound in 613, an acceleration bound or braking side in
+// 565), and 103 with none (best-effort runs where the exact penalty with lambda_e = 25 prefers a
 // residual of a few cm). They are not the random start's: started exactly at the generating
 // trajectory's first posture and base pose, 88.1 % converged (measured before the braking
-// side). 846 of the 927 misses are on mobile bases (the differential-drive cases: 71.2 %):
+// side). 821 of the 902 misses are on mobile bases (the differential-drive cases: 72.2 %):
 // the greedy plan resolves the redundancy (base + arm, or 7 joints) by its own motion and
 // posture terms, not as the generating trajectory does, and its posture later meets a joint
 // limit that the generator's never reaches (the misses do not fall after 3 s). Lookahead 10
-// gives 91.4 %.
+// gives 91.6 %.
 // Tried and left, same 60 cases. 2026-12-23: lambda_e = 100 turns 96 of the 100 misses with no
 // bound active into misses at a bound (86.95 % overall; they are where the exact penalty
 // prefers a residual to following the goal into an ill-conditioned posture); the singularity
