@@ -18,8 +18,9 @@
 //     Hessian of phi (penalty_direction()) after a penalty step inside the trust region (the
 //     best-effort point's local regime; penalty_local_) or 16 consecutive penalty iterations; it
 //     stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12 with the
-//     finite-difference Hessian, kLocalStationarySlope). In that local regime the SQP direction
-//     is not tried again until ||c|| has halved (kSqpRetryResidual).
+//     finite-difference Hessian, kLocalStationarySlope). In that local regime, and after a
+//     penalty step that the trust region clipped far from the goal (||c|| > kFarResidual), the
+//     SQP direction is not tried again until ||c|| has halved (kSqpRetryResidual).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
 // linear model of a 1 m pose error is not valid over several radians), so the solution stays on the
 // branch of the inverse kinematics that the robot is on. It bounds the configuration's move: a
@@ -58,6 +59,24 @@ constexpr int kAnalyticPenaltyIterations = 16;
 /// to 5 digits; random robots (step_stats random) p90 51 -> 40 us, p99 178-184 -> 149-150 us,
 /// max 436-451 -> 348-379 us, converged after 1 s 88.556 % both.
 constexpr double kSqpRetryResidual = 0.5;
+/// ||c|| above which a penalty step that the trust region clipped puts the iteration in its far
+/// regime (penalty_far_), where the SQP direction waits for kSqpRetryResidual as in the local
+/// one: a start transient's first steps (||c|| = 12-55 on the paper runs) are clipped penalty
+/// steps towards an unreachable goal, and every SQP direction tried between them was rejected.
+/// Measured against trying it there, the two alternated twice in one session: paper runs
+/// (step_stats paper --repeat 3) every p99 at or below 100 us (the holonomic vertical helix at
+/// dt 0.2 109-111 -> 93-96 us, the one run above it), the slowest step of each run 72-162 ->
+/// 64-107 us, RMSE, steady errors and steady jerks the same; random robots (step_stats random
+/// --repeat 3) converged after 1 s 88.864 -> 88.938 %, p99 150-152 -> 143-150 us, but the
+/// slowest step 314-315 -> 528-548 us (a differential-drive step that now starts from a
+/// slightly different state and crawls 54 iterations along a curved constraint, its SQP steps
+/// cut 64x by the line search; 21 before). The threshold is for the paper error model
+/// (ErrorModel::kPaper), whose steady steps on the differential-drive horizontal helix are not
+/// exact (102 of 200 end best-effort at 1e-9 - 1e-7 m) and move with any change of the start
+/// transient: its largest steady error 6.8e-8 m here; 2.8e-7 m at 1, 1.5e-6 m at 0.1
+/// (Planner.PaperErrorModelTracksToo: 1e-6), 1.9e-7 m at 10, where the paper runs' p99 is back
+/// at 99 us.
+constexpr double kFarResidual = 1.0;
 /// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
 constexpr double kMarginHessianLag = 0.05;
 
@@ -80,11 +99,11 @@ class Solver : SqpSolverBase {
       VecN d;
       double slope;  // directional derivative of phi along d
       // The SQP direction (its Hessian, augmentation and active-set solve), except in the
-      // penalty iteration's local regime, where the exact penalty prefers the residual and the
-      // SQP step is rejected anyway, until ||c|| has halved since it was last tried (kSqpRetryResidual).
+      // penalty iteration's local and far regimes, where the SQP step is rejected anyway, until
+      // ||c|| has halved since it was last tried (kSqpRetryResidual, kFarResidual).
       lie::Vec6 y_qp;
       bool sqp = false;
-      if (!(penalty_local_ && cn > kSqpRetryResidual * cn_at_sqp_)) {
+      if (!((penalty_local_ || penalty_far_) && cn > kSqpRetryResidual * cn_at_sqp_)) {
         cn_at_sqp_ = cn;
         MatN H = MatN::Zero(n_, n_);
         H.diagonal() = hf;
@@ -164,7 +183,12 @@ class Solver : SqpSolverBase {
       }
       double alpha = 1.0;
       const bool stepped = line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha);
-      if (penalty) penalty_local_ = !clipped && (alpha == 1.0 || !exact_);
+      if (penalty) {
+        penalty_local_ = !clipped && (alpha == 1.0 || !exact_);
+        penalty_far_ = clipped && cn > kFarResidual;
+      } else {
+        penalty_far_ = false;
+      }
       if (!stepped) {
         out.status = StepStatus::kBestEffort;
         break;
@@ -223,6 +247,8 @@ class Solver : SqpSolverBase {
   /// -> 91.58 %; other seed sets (random_case(2000 + i), (3000 + i)) 86.69 -> 86.67 %, 92.88 ->
   /// 92.91 %.
   bool penalty_local_ = false;
+  /// The last step was a penalty step that the trust region clipped, at ||c|| > kFarResidual.
+  bool penalty_far_ = false;
   const int nb_ = p_.model->num_base();
 
   /// Adds the singularity margin's Hessian where its hinge is active (gn: grad_f's Gauss-Newton
