@@ -137,6 +137,20 @@
 //    sprint's step 18, where stage 0 is within 1e-8 of its goal and moves ~1e-4 per iteration
 //    in its null space while a later stage's best-effort trade-off drifts. The way on: a faster
 //    method for stages in the linear region (the transients above), then this fix.
+//    Found and left (2026-12-24, step_stats lookahead, N = 10): in a steady step the new last
+//    stage starts in the norm's linear region (its extrapolated warm start ~1e-4 m off, |c| ~
+//    3e-3 > 1/rho), where the majoriser's curvature 1/|z| < rho lets its first step stop at |c|
+//    ~ 1e-4; the update y + rho c then moves its multiplier 0.06 -> 0.19 and the next step back
+//    (the iteration's 'dy ~ 0.1-0.8'), and the second-order pass fails twice after it. Updating
+//    each stage's multiplier with its own model's gradient, hc z (rho z inside, z / |z_k| in the
+//    linear region: the step's QP multiplier, which there is 0.062 against the final 0.064):
+//    steady steps 8 -> 5, 6 -> 4 iterations on the differential-drive sine, median step time
+//    ratio to greedy over the runs 44.8 -> 41.2; but the random robots at N = 10 90.5 % converged
+//    after 1 s (91.6 %; the differential-drive cases 85.2 -> 82.6 %), and with the update only
+//    where the step ends inside the quadratic region, or only for multipliers below 0.5, or with
+//    the stop test on the old update's size, 90.5-90.8 %. A least-squares estimate of that
+//    stage's multiplier at its warm start (stationarity in u over its free variables) is 0.066
+//    there: no better than the warm start's 0.064.
 
 #include "horizon_solver.hpp"
 
