@@ -148,7 +148,7 @@
 //    ratio to greedy over the runs 44.8 -> 41.2; but the random robots at N = 10 90.5 % converged
 //    after 1 s (91.6 %; the differential-drive cases 85.2 -> 82.6 %), and with the update only
 //    where the step ends inside the quadratic region, or only for multipliers below 0.5, or with
-//    the stop test on the old update's size, 90.5-90.8 %. A least-squares estimate of that
+//    the stop test on the old update's size, 90.3-90.8 %. A least-squares estimate of that
 //    stage's multiplier at its warm start (stationarity in u over its free variables) is 0.066
 //    there: no better than the warm start's 0.064.
 
