@@ -89,7 +89,14 @@
 //    RMSE ratio 0.475 -> 0.522 and NH horizontal helix dt 0.2 0.017 -> 0.046. Profile (perf,
 //    the same benchmark): backward() 52 % (SYRK, TRSM of the free block's solve and the cost-to-
 //    go update the most of it), the merit's rollouts 23 % (start transients' line searches
-//    included), linearize() 15 %. The start transients (p99: the first steps run to
+//    included), linearize() 15 %. (Since, 2026-12-24: in steady steps, callgrind, backward()
+//    52 % of the instructions, a third of it in Eigen's blocked TRSM and SYRK packing for the
+//    nf x nx free block; the substitutions and the rank update as column loops over V^T: median
+//    step time ratio to greedy over the runs 42.0-43.4 -> 38.3-38.6, every paper run 10-14 %
+//    faster with the same RMSE and steady errors, the limit paths' RMSE ratios within +-0.004
+//    (round-off moves their near-cap solves), random robots at N = 10 91.58 -> 91.67 %
+//    converged after 1 s, step_stats lookahead, the two binaries alternated twice.) The start
+//    transients (p99: the first steps run to
 //    max_iterations) crawl: stage 0's Newton step is 3-17 rad (the pose term in the norm's linear
 //    region, |c| ~ 18), scaled to the trust radius and then cut ~16x by the line search, so the
 //    merit falls ~0.5 % in 200 iterations. Tried and left: Levenberg-Marquardt in place of that
@@ -295,6 +302,22 @@ constexpr int kMaxHoldPasses = 4;
 /// sprint paths' transients up to 200 iterations in a row ended so, stage 0 already converged
 /// (slowest step 36-39 ms); with 3: 4-11 ms, RMSE ratios to greedy within 0.007 of before.
 constexpr int kMaxStalls = 3;
+/// Multiplier updates in a row that reverse stage 0's (the last update's change and this one's
+/// point apart) end the solve if |c_0| has not halved since they began: the proximal multiplier
+/// iteration is then in a two-cycle that makes no progress, stage 0 (reachable, no bound held)
+/// swinging across its goal with |c_0| ~ 1e-3 ~ 1/rho while its multiplier flips by ~0.9 and
+/// back, the Huber term in its quadratic region one iteration and in its linear one the next.
+/// Found on the jump path (tests/core/lookahead_test.cpp, differential drive, step 81, near the
+/// path's end) once round-off in the Riccati pass changed: 200 iterations at |c_0| = 8-10e-4.
+/// Measured (step_stats lookahead, N = 10; the 60 random robots at N = 10, rk harness): at 16,
+/// no step at the cap there, the paper runs the same but for three transients (holonomic
+/// vertical helix dt 0.1 RMSE 0.09616 -> 0.09617, holonomic sine dt 0.1 0.06890 -> 0.06906,
+/// both still below greedy's) and one steady step of the holonomic horizontal helix at dt 0.2
+/// that stops converged at 8.8e-10 (4e-13), random robots converged after 1 s 91.67 -> 91.38 %;
+/// at 8, 89.7 %; counting only reversals that do not shrink by half, 89.3 % (at 4) and 90.8 %
+/// (at 8): two-cycles that end by themselves are common in the random robots' differential-
+/// drive transients; at 32 that step still reaches the cap.
+constexpr int kMaxMultiplierReversals = 16;
 
 class Horizon {
  public:
@@ -361,6 +384,12 @@ class Horizon {
         auto& y = Y[static_cast<std::size_t>(i)];
         lie::Vec6 yn = y + kRho * c;
         if (yn.norm() > 1.0) yn.normalize();
+        if (i == 0) {
+          const lie::Vec6 change = yn - y;
+          reversals0_ = change.dot(last_change0_) < 0.0 ? reversals0_ + 1 : 0;
+          if (reversals0_ <= 1) c0_at_reversal_ = c.norm();
+          last_change0_ = change;
+        }
         (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
         y = yn;
       };
@@ -376,6 +405,7 @@ class Horizon {
       // 11 -> 6 (holonomic), elsewhere -1 to -3; steady error <= 2.1e-10, RMSE to 4 digits the same).
       const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len0_ <= plan_step);
       if (dy0 <= cscale && dy <= plan_scale && small) break;
+      if (reversals0_ > kMaxMultiplierReversals && st_[0].c.norm() > 0.5 * c0_at_reversal_) break;
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {
@@ -797,28 +827,46 @@ class Horizon {
       if (nf > 0) {
         // Free block: Qff = L L^T, V = L^-1 Qfx, v = L^-1 qf; K_f = -L^-T V, k_f = -L^-T v and
         // the cost-to-go P = Qxx - V^T V, p = qx - V^T v.
+        // V is held transposed (Vt = V^T, nx x nf), so that each substitution below is a column
+        // operation on contiguous vectors of length nx: at these sizes (nf <= n, nx ~ 12-30)
+        // Eigen's blocked triangular solves and rank update spend most of their time packing.
         MatX& Qff = Qff_;
-        MatX& V = V_;
+        MatX& Vt = V_;
         VecX& v = v_;
         Qff.resize(nf, nf);
-        V.resize(nf, nx_);
+        Vt.resize(nx_, nf);
         v.resize(nf);
         for (int a = 0; a < nf; ++a) {
           v(a) = qu(free_idx[a]);
-          V.row(a) = Qux.row(free_idx[a]);
+          Vt.col(a) = Qux.row(free_idx[a]).transpose();
           for (int b = 0; b < nf; ++b) Qff(a, b) = Quu(free_idx[a], free_idx[b]);
         }
         llt_.compute(Qff);
         if (llt_.info() != Eigen::Success) return false;
-        llt_.matrixL().solveInPlace(V);
-        llt_.matrixL().solveInPlace(v);
-        // Lower triangle only (P below is taken from it): half the products, and by blocks.
-        Qxx.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose(), -1.0);
-        qx.noalias() -= V.transpose() * v;
-        llt_.matrixU().solveInPlace(V);
-        llt_.matrixU().solveInPlace(v);
+        const MatX& Lf = llt_.matrixLLT();  // lower triangle: L
+        for (int a = 0; a < nf; ++a) {  // L^-1 by forward substitution
+          for (int b = 0; b < a; ++b) {
+            Vt.col(a) -= Lf(a, b) * Vt.col(b);
+            v(a) -= Lf(a, b) * v(b);
+          }
+          Vt.col(a) /= Lf(a, a);
+          v(a) /= Lf(a, a);
+        }
+        // Qxx -= V^T V, lower triangle only (P below is taken from it), and qx -= V^T v.
         for (int a = 0; a < nf; ++a) {
-          st.K.row(free_idx[a]) -= V.row(a);
+          for (int c = 0; c < nx_; ++c) Qxx.col(c).tail(nx_ - c) -= Vt(c, a) * Vt.col(a).tail(nx_ - c);
+          qx -= v(a) * Vt.col(a);
+        }
+        for (int a = nf - 1; a >= 0; --a) {  // L^-T by back substitution
+          for (int b = a + 1; b < nf; ++b) {
+            Vt.col(a) -= Lf(b, a) * Vt.col(b);
+            v(a) -= Lf(b, a) * v(b);
+          }
+          Vt.col(a) /= Lf(a, a);
+          v(a) /= Lf(a, a);
+        }
+        for (int a = 0; a < nf; ++a) {
+          st.K.row(free_idx[a]) -= Vt.col(a).transpose();
           st.k(free_idx[a]) = -v(a);
         }
       }
@@ -996,6 +1044,9 @@ class Horizon {
   double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
   double step_taken_ = 0.0;              // fraction of the last forward()'s step taken
   bool failed_ = false;
+  lie::Vec6 last_change0_ = lie::Vec6::Zero();  // the last update's change of stage 0's multiplier
+  int reversals0_ = 0;                          // updates in a row that reversed it
+  double c0_at_reversal_ = 0.0;                 // |c_0| (linearised) where they began
   bool curvature_failed_ = false;        // the last iteration's pass with curvature failed
 };
 
