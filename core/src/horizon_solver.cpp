@@ -303,20 +303,21 @@ constexpr int kMaxHoldPasses = 4;
 /// (slowest step 36-39 ms); with 3: 4-11 ms, RMSE ratios to greedy within 0.007 of before.
 constexpr int kMaxStalls = 3;
 /// Multiplier updates in a row that reverse stage 0's (the last update's change and this one's
-/// point apart) end the solve if |c_0| has not halved since they began: the proximal multiplier
-/// iteration is then in a two-cycle that makes no progress, stage 0 (reachable, no bound held)
-/// swinging across its goal with |c_0| ~ 1e-3 ~ 1/rho while its multiplier flips by ~0.9 and
-/// back, the Huber term in its quadratic region one iteration and in its linear one the next.
-/// Found on the jump path (tests/core/lookahead_test.cpp, differential drive, step 81, near the
-/// path's end) once round-off in the Riccati pass changed: 200 iterations at |c_0| = 8-10e-4.
-/// Measured (step_stats lookahead, N = 10; the 60 random robots at N = 10, rk harness): at 16,
-/// no step at the cap there, the paper runs the same but for three transients (holonomic
-/// vertical helix dt 0.1 RMSE 0.09616 -> 0.09617, holonomic sine dt 0.1 0.06890 -> 0.06906,
-/// both still below greedy's) and one steady step of the holonomic horizontal helix at dt 0.2
-/// that stops converged at 8.8e-10 (4e-13), random robots converged after 1 s 91.67 -> 91.38 %;
-/// at 8, 89.7 %; counting only reversals that do not shrink by half, 89.3 % (at 4) and 90.8 %
-/// (at 8): two-cycles that end by themselves are common in the random robots' differential-
-/// drive transients; at 32 that step still reaches the cap.
+/// point apart) end the solve if stage 0 is not at its tolerance and |c_0| has not halved since
+/// they began: the proximal multiplier iteration is then in a two-cycle that makes no progress,
+/// stage 0 (reachable, no bound held) swinging across its goal with |c_0| ~ 1e-3 ~ 1/rho while
+/// its multiplier flips by ~0.9 and back, the Huber term in its quadratic region one iteration
+/// and in its linear one the next. Found on the jump path (tests/core/lookahead_test.cpp,
+/// differential drive, step 81, near the path's end) once round-off in the Riccati pass
+/// changed: 200 iterations at |c_0| = 8-10e-4. Measured (step_stats lookahead, N = 10; the 60
+/// random robots at N = 10, rk harness): at 16, no step at the cap there, the paper runs the
+/// same but for two start transients (holonomic vertical helix dt 0.1 RMSE 0.09616 -> 0.09617,
+/// holonomic sine dt 0.1 0.06890 -> 0.06906, both still below greedy's), random robots
+/// converged after 1 s 91.67 -> 91.59 %. Without the tolerance test a steady step of the
+/// holonomic horizontal helix at dt 0.2 stopped at 8.8e-10 (4e-13); at 8, 89.7 %; counting only
+/// reversals that do not shrink by half, 89.3 % (at 4) and 90.8 % (at 8), or only changes above
+/// plan_scale, that step still at the cap, as at 32: two-cycles that end by themselves are
+/// common in the random robots' differential-drive transients, and that one is irregular.
 constexpr int kMaxMultiplierReversals = 16;
 
 class Horizon {
@@ -405,7 +406,7 @@ class Horizon {
       // 11 -> 6 (holonomic), elsewhere -1 to -3; steady error <= 2.1e-10, RMSE to 4 digits the same).
       const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len0_ <= plan_step);
       if (dy0 <= cscale && dy <= plan_scale && small) break;
-      if (reversals0_ > kMaxMultiplierReversals && st_[0].c.norm() > 0.5 * c0_at_reversal_) break;
+      if (reversals0_ > kMaxMultiplierReversals && st_[0].c.norm() > std::max(cscale, 0.5 * c0_at_reversal_)) break;
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {
