@@ -66,6 +66,13 @@ class SqpSolverBase {
   /// correction d_soc = -H^-1 Jc^T M^-1 c(u + d) (Nocedal & Wright §15.6, Eq. (15.36)), with the
   /// last QP system (X_, ldlt_, free_). `alpha_out`, if given, receives the step fraction taken
   /// by backtracking (left unchanged when the full or the corrected step is accepted).
+  /// Tried and left (2026-12-24): up to two more corrections with the same system while each
+  /// halves ||c|| (a chord Newton projection back onto c = 0). A random differential-drive step
+  /// that crawled along a curved constraint (SQP steps of 0.15 rad leaving ||c|| at 0.17, the
+  /// correction at 0.005-0.1, each step cut 64x) took 6 iterations instead of 54, random robots'
+  /// slowest step 544 -> 372 us, everything else the same (step_stats paper, random); but the
+  /// paper error model's steady steps on the differential-drive horizontal helix, which move with
+  /// any change, reached 1.05e-5 m (Planner.PaperErrorModelTracksToo: 1e-6).
   bool line_search(VecN& u, const VecN& d, double slope, double phi0, bool sqp, double* alpha_out = nullptr) {
     if (sqp) {
       const VecN full = p_.clamp(u + d);
