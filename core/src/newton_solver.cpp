@@ -65,7 +65,7 @@ constexpr double kSqpRetryResidual = 0.5;
 /// steps towards an unreachable goal, and every SQP direction tried between them was rejected.
 /// Measured against trying it there, the two alternated twice in one session: paper runs
 /// (step_stats paper --repeat 3) every p99 at or below 100 us (the holonomic vertical helix at
-/// dt 0.2 109-111 -> 93-96 us, the one run above it), the slowest step of each run 72-162 ->
+/// dt 0.2 109-111 -> 91-96 us, the one run above it), the slowest step of each run 72-162 ->
 /// 64-107 us, RMSE, steady errors and steady jerks the same; random robots (step_stats random
 /// --repeat 3) converged after 1 s 88.864 -> 88.938 %, p99 150-152 -> 143-150 us, but the
 /// slowest step 314-315 -> 528-548 us (a differential-drive step that now starts from a
