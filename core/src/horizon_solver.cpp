@@ -313,7 +313,7 @@ constexpr int kMaxStalls = 3;
 /// random robots at N = 10, rk harness): at 16, no step at the cap there, the paper runs the
 /// same but for two start transients (holonomic vertical helix dt 0.1 RMSE 0.09616 -> 0.09617,
 /// holonomic sine dt 0.1 0.06890 -> 0.06906, both still below greedy's), random robots
-/// converged after 1 s 91.67 -> 91.59 %. Without the tolerance test a steady step of the
+/// converged after 1 s 91.67 -> 91.63 %. Without the tolerance test a steady step of the
 /// holonomic horizontal helix at dt 0.2 stopped at 8.8e-10 (4e-13); at 8, 89.7 %; counting only
 /// reversals that do not shrink by half, 89.3 % (at 4) and 90.8 % (at 8), or only changes above
 /// plan_scale, that step still at the cap, as at 32: two-cycles that end by themselves are
@@ -388,7 +388,7 @@ class Horizon {
         if (i == 0) {
           const lie::Vec6 change = yn - y;
           reversals0_ = change.dot(last_change0_) < 0.0 ? reversals0_ + 1 : 0;
-          if (reversals0_ <= 1) c0_at_reversal_ = c.norm();
+          if (reversals0_ <= 1) c0_at_reversal_ = st_[0].c.norm();
           last_change0_ = change;
         }
         (i == 0 ? dy0 : dy) = std::max(i == 0 ? dy0 : dy, (yn - y).norm());
@@ -1047,7 +1047,7 @@ class Horizon {
   bool failed_ = false;
   lie::Vec6 last_change0_ = lie::Vec6::Zero();  // the last update's change of stage 0's multiplier
   int reversals0_ = 0;                          // updates in a row that reversed it
-  double c0_at_reversal_ = 0.0;                 // |c_0| (linearised) where they began
+  double c0_at_reversal_ = 0.0;                 // |c_0| at the linearisation where they began
   bool curvature_failed_ = false;        // the last iteration's pass with curvature failed
 };
 
