@@ -570,7 +570,12 @@ class Horizon {
   /// chain order are b = [Ad(T^-1 base_{i-1}) e_a (xi); J_b (base, joints)]; by Baker-Campbell-
   /// Hausdorff e(z + d) ~ e + J d + 1/2 sum_{a<b} [b_a, b_b] d_a d_b, so with the multiplier
   /// W gc: K_ab = 1/2 (W gc)^T ad(b_a) b_b for a before b in different factors (within one
-  /// exponential, xi-xi and base-base, the term is O(h^2) and left out, as in the greedy step).
+  /// exponential, xi-xi and base-base, there is no bracket; the base block's own term, from
+  /// Jr(V h) changing with u, is left out here: the greedy step's (sqp_common.hpp
+  /// add_constraint_curvature) added to Lc, measured against none (step_stats lookahead
+  /// --lookahead 10, both in one session), did not change the step times (median ratio to greedy
+  /// 39.6 -> 40.5) and moved the limit paths' results only (holonomic jump RMSE 0.598 -> 0.622x
+  /// greedy's, differential-drive 0.481 -> 0.440x)).
   /// The dynamics xi_i = Ad xi_{i-1} + B du + 1/2 [Ad xi_{i-1}, B du] contribute
   /// 1/2 lambda_xi^T [Ad e_a, B e_b] with lambda_xi the cost-to-go's gradient in xi_i.
   /// The pose chain's terms hold in both regions of the Huber term: gc is its gradient in c,

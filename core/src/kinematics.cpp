@@ -1,5 +1,7 @@
 #include "slithers/core/kinematics/kinematics.hpp"
 
+#include <cmath>
+
 namespace slithers::kinematics {
 
 using lie::Mat3;
@@ -103,6 +105,49 @@ void step_fk_jacobian(const model::RobotModel& model, const SE3& world_T_base_pr
 
   // Base-frame twists -> end-effector body twists: Ad(base_T_ee^-1).
   for (int c = 0; c < nb + nj; ++c) out.J_body.col(c) = out.base_T_ee.adjoint_inv_apply(out.J_body.col(c));
+}
+
+std::array<Mat6N, 3> base_jacobian_derivative(const model::RobotModel& model,
+                                              const Eigen::Ref<const Eigen::VectorXd>& u_base, double dt,
+                                              const SE3& base_T_ee) {
+  const int nb = model.num_base();
+  std::array<Mat6N, 3> out;
+  if (nb == 0) return out;
+  // V dt = (0, 0, theta; rho1, rho2, 0): theta = omega dt, rho = (v_x, v_y) dt (v_y = 0 for a
+  // differential drive). SE(2)'s right Jacobian gives the base frame columns Jr S_j:
+  //   omega: (0, 0, 1; rho1 C - rho2 D, rho1 D + rho2 C, 0),  v_x: (0; A, -B, 0),  v_y: (0; B, A, 0)
+  // with A = sin(t) / t, B = (1 - cos t) / t, C = (t - sin t) / t^2, D = (1 - cos t) / t^2.
+  const double t = u_base(0) * dt, r1 = u_base(1) * dt, r2 = nb > 2 ? u_base(2) * dt : 0.0;
+  double A1, B1, C, D, C1, D1;  // A', B', C, D, C', D' (' = d / d theta)
+  if (std::abs(t) < 1e-2) {
+    const double t2 = t * t;
+    A1 = t * (-1.0 / 3.0 + t2 * (1.0 / 30.0 - t2 / 840.0));
+    B1 = 0.5 + t2 * (-1.0 / 8.0 + t2 / 144.0);
+    C = t * (1.0 / 6.0 + t2 * (-1.0 / 120.0 + t2 / 5040.0));
+    D = 0.5 + t2 * (-1.0 / 24.0 + t2 / 720.0);
+    C1 = 1.0 / 6.0 + t2 * (-1.0 / 40.0 + t2 / 1008.0);
+    D1 = t * (-1.0 / 12.0 + t2 * (1.0 / 180.0 - t2 / 6720.0));
+  } else {
+    const double s = std::sin(t), h = std::sin(0.5 * t), omc = 2.0 * h * h;  // 1 - cos t
+    const double c = 1.0 - omc;
+    A1 = (t * c - s) / (t * t);
+    B1 = (t * s - omc) / (t * t);
+    C = (t - s) / (t * t);
+    D = omc / (t * t);
+    C1 = (omc * t - 2.0 * (t - s)) / (t * t * t);
+    D1 = (t * s - 2.0 * omc) / (t * t * t);
+  }
+  // d (Jr S_j) / d xi_a, xi = (theta, rho1, rho2), in the base frame; b_j = Ad(base_T_ee^-1)
+  // Jr S_j dt and d xi_a / d u_a = dt. Only theta moves the v_x and v_y columns.
+  const double s2 = dt * dt;
+  const auto column = [&](double x, double y) { return base_T_ee.adjoint_inv_apply(Vec6(0, 0, 0, x * s2, y * s2, 0)); };
+  for (int a = 0; a < nb; ++a) out[static_cast<std::size_t>(a)] = Mat6N::Zero(6, nb);
+  out[0].col(0) = column(r1 * C1 - r2 * D1, r1 * D1 + r2 * C1);
+  out[0].col(1) = column(A1, -B1);
+  if (nb > 2) out[0].col(2) = column(B1, A1);
+  out[1].col(0) = column(C, D);
+  if (nb > 2) out[2].col(0) = column(-D, C);
+  return out;
 }
 
 }  // namespace slithers::kinematics

@@ -108,7 +108,7 @@ class Solver : SqpSolverBase {
         MatN H = MatN::Zero(n_, n_);
         H.diagonal() = hf;
         add_margin_hessian(u, gn, H);
-        add_constraint_curvature(y, H);
+        add_constraint_curvature(u, y, H);
         const double gamma = augment(H);
         sqp = sqp_direction(u, g, H, d, y_qp);
         // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
@@ -296,7 +296,7 @@ class Solver : SqpSolverBase {
 
   /// Projected Newton step on f + ||c|| (c != 0). Its Hessian is H_f (diag(hf) + gn gn^T) + Jc^T (I - c^ c^T) Jc /
   /// ||c|| + sum_i c^_i d2c_i; the last term is add_constraint_curvature()'s, which is exact only
-  /// near e = 0 (it leaves out the derivative of Jr^-1(e) and the base's own second-order term).
+  /// near e = 0 (it leaves out the derivative of Jr^-1(e)).
   /// Far from it, in a start transient with a pose error of 0.2-1 m, that model made the
   /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
   /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
@@ -349,7 +349,7 @@ class Solver : SqpSolverBase {
       H.noalias() = (Jc_.transpose() * P) / cn;
       H.diagonal() += hf;
       if (gn.size() > 0) H.noalias() += gn * gn.transpose();  // (add_margin_hessian: see there)
-      add_constraint_curvature(chat, H);
+      add_constraint_curvature(u, chat, H);
     }
     if (!exact) make_positive_definite(H, p_.hdiag);
     projected_newton_direction(u, g, H, d, /*shift_free=*/exact);

@@ -79,7 +79,7 @@ class Solver : SqpSolverBase {
       if (far) {
         add_constraint_curvature_fd(u, y, H0);
       } else {
-        add_constraint_curvature(y, H0);
+        add_constraint_curvature(u, y, H0);
       }
       // Adding gamma Jc^T Jc leaves the equality-constrained QP's solution unchanged (Jc d = -c
       // fixes that term) and makes H positive definite whenever the reduced Hessian is. In the

@@ -107,20 +107,33 @@ class SqpSolverBase {
   /// Second-order term of y^T c(u): with the body columns b_i of the Jacobian, in the order of
   /// the product of exponentials (base first, then the joints), T(u + d) = T Exp(b_1 d_1) ...
   /// Exp(b_n d_n), so by Baker-Campbell-Hausdorff e(u + d) ~ e + J d + 1/2 sum_{i<j} [b_i, b_j]
-  /// d_i d_j near e = 0. Hence K_ij = K_ji = 1/2 (W y)^T ad(b_i) b_j (i < j), K_ii = 0. The base's
-  /// own second-order term (O(|V dt| dt^2)) is left out. [MR] §8.2 (Lie bracket of twists).
-  void add_constraint_curvature(const lie::Vec6& y, MatN& H) const {
+  /// d_i d_j near e = 0. Hence K_ij = K_ji = 1/2 (W y)^T ad(b_i) b_j (i < j), K_ii = 0: the
+  /// symmetrised 1/2 (W y)^T (d b_i / d u_j + d b_j / d u_i), as d b_i / d u_j = [b_i, b_j] for a
+  /// joint j after i and 0 for j before i. [MR] §8.2 (Lie bracket of twists). The base columns
+  /// also change with the base velocities themselves (Jr(V dt), kinematics::
+  /// base_jacobian_derivative), which adds the same symmetrised term on the base block. Without
+  /// it (it is O(|V dt|) of the base block) the SQP iteration converged linearly in the null
+  /// space of Jc, at a rate of ~0.06 per iteration on the holonomic vertical helix at dt 0.1:
+  /// the feasibility test (|e| <= tolerance) ended its steps with the redundant motion
+  /// optimal only to 1e-5 - 3e-3 rad (the plans at tolerance 1e-9 and 1e-12 that far apart).
+  void add_constraint_curvature(const VecN& u, const lie::Vec6& y, MatN& H) const {
     const lie::Vec6 wy = p_.weights.cwiseProduct(y);
     const Mat6N& B = kin_.J_body;
+    const int nb = p_.model->num_base();
     for (int i = 0; i < n_; ++i) {
       const lie::Vec3 wi = B.col(i).head<3>(), vi = B.col(i).tail<3>();
-      for (int j = i + 1; j < n_; ++j) {
+      for (int j = std::max(i + 1, nb); j < n_; ++j) {
         const lie::Vec3 wj = B.col(j).head<3>(), vj = B.col(j).tail<3>();
         const double k = 0.5 * (wy.head<3>().dot(wi.cross(wj)) + wy.tail<3>().dot(wi.cross(vj) + vi.cross(wj)));
         H(i, j) += k;
         H(j, i) += k;
       }
     }
+    if (nb == 0) return;
+    const auto dB = kinematics::base_jacobian_derivative(*p_.model, u.head(nb), p_.dt, kin_.base_T_ee);
+    for (int a = 0; a < nb; ++a)
+      for (int b = 0; b < nb; ++b)
+        H(a, b) += 0.5 * wy.dot(dB[static_cast<std::size_t>(a)].col(b) + dB[static_cast<std::size_t>(b)].col(a));
   }
 
   /// Makes H positive definite by adding tau I if needed (Nocedal & Wright Alg. 3.3). With

@@ -470,5 +470,39 @@ TEST(KinematicsJacobian, ArmColumnsOfBodyJacobianAreAdjointOfSpaceJacobian) {
   }
 }
 
+TEST(KinematicsJacobian, BaseColumnDerivativeMatchesCentralDifferences) {
+  // d b_j / d u_a of the base columns against central differences of step_fk_jacobian, with
+  // turn angles omega dt at zero, inside and outside the series' range (1e-2) and up to 2.5 rad.
+  std::mt19937 rng{kSeed + 5};
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const model::RobotModel& m : {model::husky_ur5e(), model::holonomic_ur5e()}) {
+    const int nb = m.num_base();
+    for (const double theta : {0.0, 1e-7, -3e-3, 0.00999, 0.01001, -0.2, 1.3, 2.5}) {
+      for (const double dt : {0.05, 0.2}) {
+        VectorXd u = random_u(m, rng);
+        u(0) = theta / dt;
+        for (int j = 1; j < nb; ++j) u(j) = 2.0 * unit(rng);
+        kinematics::StepKinematics at;
+        const SE3 prev = testing::random_pose(rng);
+        kinematics::step_fk_jacobian(m, prev, u, dt, at);
+        const auto derivative = kinematics::base_jacobian_derivative(m, u.head(nb), dt, at.base_T_ee);
+        for (int a = 0; a < nb; ++a) {
+          const kinematics::Mat6N& d = derivative[static_cast<std::size_t>(a)];
+          const double h = 1e-5;
+          VectorXd up = u, um = u;
+          up(a) += h;
+          um(a) -= h;
+          kinematics::StepKinematics kp, km;
+          kinematics::step_fk_jacobian(m, prev, up, dt, kp);
+          kinematics::step_fk_jacobian(m, prev, um, dt, km);
+          const Eigen::MatrixXd fd = (kp.J_body.leftCols(nb) - km.J_body.leftCols(nb)) / (up(a) - um(a));
+          EXPECT_TRUE(matrix_near(Eigen::MatrixXd(d), fd, 1e-8))
+              << m.name << " theta " << theta << " dt " << dt << " a " << a << "\n" << d << "\n" << fd;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace slithers

@@ -149,22 +149,28 @@ def test_plan_inline_model_start_and_options(client: slithers.Client) -> None:
     model = client.get_robot("husky_ur5e")
     model["name"] = "inline_husky"
     start = slithers.State(u=[0.0, 0.0, 0.1, -1.0, 1.0, 0.0, 0.5, 0.0])
-    r = client.plan(model, "sine", duration=2.0, start=start, lambda_e=25.0, lambda_j=0.002,
-                    algorithm="newton", error_model="geodesic", tolerance=1e-8, max_iterations=100,
-                    steady_start=1.0, steps_per_message=1)
+    r = client.plan(model, "horizontal_helix", duration=2.0, start=start, lambda_e=25.0,
+                    lambda_j=0.002, algorithm="newton", error_model="geodesic", tolerance=1e-8,
+                    max_iterations=100, steady_start=1.0, steps_per_message=1)
     check_result(r, 20, 8)
     assert r.summary.steady_start == 1.0
     # The same with the start as a mapping and as bare u.
-    r2 = client.plan(model, "sine", duration=2.0, start={"u": start.u}, lambda_e=25.0, lambda_j=0.002,
-                     tolerance=1e-8, max_iterations=100, steady_start=1.0)
-    assert np.array_equal(r.u, r2.u)
-    r3 = client.plan(model, "sine", duration=2.0, start=list(start.u), lambda_e=[25.0] * 6,
+    r2 = client.plan(model, "horizontal_helix", duration=2.0, start={"u": start.u}, lambda_e=25.0,
                      lambda_j=0.002, tolerance=1e-8, max_iterations=100, steady_start=1.0)
+    assert np.array_equal(r.u, r2.u)
+    r3 = client.plan(model, "horizontal_helix", duration=2.0, start=list(start.u),
+                     lambda_e=[25.0] * 6, lambda_j=0.002, tolerance=1e-8, max_iterations=100,
+                     steady_start=1.0)
     assert np.array_equal(r.u, r3.u)
     # The hosted built-in plans the same to rounding (its home rotation is a matrix in core, a
-    # quaternion in the model message: not the same bits).
-    r4 = client.plan("husky_ur5e", "sine", duration=2.0, start=start, lambda_e=25.0, lambda_j=0.002,
-                     tolerance=1e-8, max_iterations=100, steady_start=1.0)
+    # quaternion in the model message: not the same bits). On the horizontal helix: the sine takes
+    # the Husky UR5e onto its wrist singularity (wrist_2 = 0), where the 6x6 system of a step's
+    # SQP direction is singular to rounding and whether a step converges or ends best-effort,
+    # and on which wrist branch, turns on the last bits (there the two plans came 1.3e-6 rad,
+    # then 1.04 rad and 2 pi apart with round-off changes in the solver). Off the singularity
+    # both plans are the same optimum to ~1e-9 (core/src/sqp_common.hpp, the base's curvature).
+    r4 = client.plan("husky_ur5e", "horizontal_helix", duration=2.0, start=start, lambda_e=25.0,
+                     lambda_j=0.002, tolerance=1e-8, max_iterations=100, steady_start=1.0)
     assert_same_plan(r4, r)
 
 

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+
 #include "slithers/core/lie/se3.hpp"
 #include "slithers/core/model/robot_model.hpp"
 
@@ -48,5 +50,16 @@ struct StepKinematics {
 };
 void step_fk_jacobian(const model::RobotModel& model, const lie::SE3& world_T_base_prev,
                       const Eigen::Ref<const Eigen::VectorXd>& u, double dt, StepKinematics& out);
+
+/// d J_b / d u_a for the base columns (6 x num_base), the one part of J_b's derivative that is
+/// not a Lie bracket of its columns: base column j is Ad(base_T_ee^-1) Jr(V dt) S_j dt, and
+/// Jr(V dt) changes with the base velocities themselves (the joint columns' derivatives are
+/// [b_j, b_i], see StepKinematics). In closed form: V dt = (theta about z; rho in the plane) is a
+/// planar twist, on which the SE(3) right Jacobian's base columns are SE(2)'s ([SOLA] App. C,
+/// SE(2)), functions of theta alone times rho (series below |theta| = 1e-2). Element a (for
+/// a < num_base; the others are empty) is d b_j / d u_a over the base columns j.
+std::array<Mat6N, 3> base_jacobian_derivative(const model::RobotModel& model,
+                                              const Eigen::Ref<const Eigen::VectorXd>& u_base, double dt,
+                                              const lie::SE3& base_T_ee);
 
 }  // namespace slithers::kinematics
