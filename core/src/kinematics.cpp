@@ -150,4 +150,29 @@ std::array<Mat6N, 3> base_jacobian_derivative(const model::RobotModel& model,
   return out;
 }
 
+void step_fk_jacobian_moved(const model::RobotModel& model, const SE3& world_T_base_prev,
+                            const Eigen::Ref<const Eigen::VectorXd>& u, double dt, const StepKinematics& at, int i,
+                            double h, StepKinematics& out) {
+  const int nb = model.num_base();
+  out.J_body = at.J_body;
+  if (i >= nb) {
+    // Exp(S_i (q_i + h)) = Exp(S_i q_i) Exp(S_i h), and moving Exp(S_i h) past the joints after
+    // i conjugates it into Exp(b_i h): the columns j < i are Ad(X_j^-1) S_j with X_j' = X_j E.
+    const SE3 E = SE3::exp(at.J_body.col(i) * h);
+    out.world_T_base = at.world_T_base;
+    out.base_T_ee = at.base_T_ee * E;
+    out.world_T_ee = at.world_T_ee * E;
+    for (int c = 0; c < i; ++c) out.J_body.col(c) = E.adjoint_inv_apply(at.J_body.col(c));
+    return;
+  }
+  VecN ub = u.head(nb);
+  ub(i) += h;
+  const Vec6 xi = base_twist(model, ub) * dt;
+  out.world_T_base = world_T_base_prev * SE3::exp(xi);
+  out.base_T_ee = at.base_T_ee;
+  out.world_T_ee = out.world_T_base * out.base_T_ee;
+  const lie::Mat6 Jr = lie::se3_right_jacobian(xi);
+  for (int j = 0; j < nb; ++j) out.J_body.col(j) = out.base_T_ee.adjoint_inv_apply(Jr.col(2 + j) * dt);
+}
+
 }  // namespace slithers::kinematics

@@ -334,9 +334,9 @@ class Solver : SqpSolverBase {
       Mat6N J;
       for (int i = 0; i < n_; ++i) {
         VecN x = u;
-        const double h = 1e-6 * (1.0 + std::abs(u(i)));
-        x(i) += h;
-        p_.error_and_jacobian(x, kin, e, J);
+        x(i) += 1e-6 * (1.0 + std::abs(u(i)));
+        const double h = x(i) - u(i);  // the representable step
+        p_.error_and_jacobian_moved(u, kin_, i, h, kin, e, J);
         const lie::Vec6 c = p_.weights.asDiagonal() * e;
         VecN gx = p_.grad_f(x);
         gx.noalias() += (p_.weights.asDiagonal() * J).transpose() * (c / c.norm());

@@ -88,6 +88,16 @@ struct StepProblem {
   /// e(u) and de/du (6 x n): de = E J_b du with E = Jr^-1 of the error's Log argument.
   void error_and_jacobian(const VecN& u, kinematics::StepKinematics& kin, lie::Vec6& e, Mat6N& J) const {
     kinematics::step_fk_jacobian(*model, world_T_base_prev, u, dt, kin);
+    error_and_jacobian_of(kin, e, J);
+  }
+  /// The same at u + h e_i, from `at` = the kinematics at u (kinematics::step_fk_jacobian_moved).
+  void error_and_jacobian_moved(const VecN& u, const kinematics::StepKinematics& at, int i, double h,
+                                kinematics::StepKinematics& kin, lie::Vec6& e, Mat6N& J) const {
+    kinematics::step_fk_jacobian_moved(*model, world_T_base_prev, u, dt, at, i, h, kin);
+    error_and_jacobian_of(kin, e, J);
+  }
+  /// e and de/du from the step's kinematics.
+  void error_and_jacobian_of(const kinematics::StepKinematics& kin, lie::Vec6& e, Mat6N& J) const {
     lie::Vec6 log_arg;
     if (error_model == ErrorModel::kGeodesic) {
       e = (goal_T_world * kin.world_T_ee).log();

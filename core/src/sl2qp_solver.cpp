@@ -171,7 +171,7 @@ class Solver : SqpSolverBase {
       VecN up = u;
       up(j) += 1e-7 * (1.0 + std::abs(u(j)));
       const double h = up(j) - u(j);  // the representable step
-      p_.error_and_jacobian(up, kin_fd_, e, J);
+      p_.error_and_jacobian_moved(u, kin_, j, h, kin_fd_, e, J);
       K.col(j) = ((p_.weights.asDiagonal() * J).transpose() * y - g0) / h;
     }
     H += 0.5 * (K + K.transpose());

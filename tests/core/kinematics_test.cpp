@@ -504,5 +504,35 @@ TEST(KinematicsJacobian, BaseColumnDerivativeMatchesCentralDifferences) {
   }
 }
 
+TEST(KinematicsJacobian, MovedKinematicsEqualsAFullEvaluationAtTheMovedVariables) {
+  // step_fk_jacobian_moved is exact for any move h (not a linearisation): T(u + h e_i) =
+  // T(u) Exp(b_i h) for a joint, a new base exponential for a base velocity. So it must equal
+  // step_fk_jacobian at u + h e_i to rounding, for every variable of every base kind, for the
+  // finite-difference steps it is used with (1e-6) and for large moves alike.
+  std::mt19937 rng{kSeed + 4};
+  for (const model::RobotModel& m : all_models()) {
+    for (int trial = 0; trial < 30; ++trial) {
+      const VectorXd u = random_u(m, rng);
+      const SE3 prev = testing::random_pose(rng);
+      const double dt = trial % 2 == 0 ? 0.1 : 0.2;
+      kinematics::StepKinematics at, moved, full;
+      kinematics::step_fk_jacobian(m, prev, u, dt, at);
+      for (int i = 0; i < m.num_variables(); ++i) {
+        for (const double h : {1e-6, -0.3, 1.7}) {
+          VectorXd x = u;
+          x(i) += h;
+          kinematics::step_fk_jacobian_moved(m, prev, u, dt, at, i, x(i) - u(i), moved);
+          kinematics::step_fk_jacobian(m, prev, x, dt, full);
+          const std::string where = m.name + " variable " + std::to_string(i) + " h " + std::to_string(h);
+          EXPECT_TRUE(se3_near(moved.world_T_ee, full.world_T_ee, 1e-12)) << where;
+          EXPECT_TRUE(se3_near(moved.base_T_ee, full.base_T_ee, 1e-12)) << where;
+          EXPECT_TRUE(se3_near(moved.world_T_base, full.world_T_base, 1e-12)) << where;
+          EXPECT_TRUE(matrix_near(Eigen::MatrixXd(moved.J_body), Eigen::MatrixXd(full.J_body), 1e-12)) << where;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace slithers

@@ -62,4 +62,14 @@ std::array<Mat6N, 3> base_jacobian_derivative(const model::RobotModel& model,
                                               const Eigen::Ref<const Eigen::VectorXd>& u_base, double dt,
                                               const lie::SE3& base_T_ee);
 
+/// step_fk_jacobian at u + h e_i, from `at` = step_fk_jacobian at u (the same world_T_base_prev
+/// and dt), without the product of exponentials: for a joint, T(u + h e_i) = T(u) Exp(b_i h)
+/// exactly (b_i: its body column), so the end effector moves by E = Exp(b_i h), the columns
+/// before it become Ad(E^-1) b_j and the others are unchanged; for a base velocity, only the
+/// base's exponential and its own columns change. Equal to step_fk_jacobian(u + h e_i) up to
+/// rounding, in O(n) 6-vector operations (the finite-difference Hessians of the step solvers).
+void step_fk_jacobian_moved(const model::RobotModel& model, const lie::SE3& world_T_base_prev,
+                            const Eigen::Ref<const Eigen::VectorXd>& u, double dt, const StepKinematics& at, int i,
+                            double h, StepKinematics& out);
+
 }  // namespace slithers::kinematics
