@@ -110,7 +110,7 @@ struct PlannerOptions {
   /// Default 1, by measurement (README "Why the default is 1"; step_stats lookahead): where the
   /// goals are reachable the greedy step is exact and lookahead only lowers the start transient's
   /// RMSE (0.89-1.00x at N = 3..10), at 11x (N = 3) to 38x (N = 10) the time per step; it pays
-  /// at jumps (N = 10: <= 0.5x greedy's RMSE) and on paths faster than the base (N = 10: <= 0.08x).
+  /// at jumps (N = 10: <= 0.6x greedy's RMSE) and on paths faster than the base (N = 10: <= 0.08x).
   int lookahead = 1;
 };
 

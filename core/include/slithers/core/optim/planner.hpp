@@ -84,8 +84,8 @@
 /// one projected Gauss-Newton step per multiplier update, whose iterates satisfy every stage's
 /// chained box exactly (a sequential projection, stage by stage), and Newton steps by a Riccati
 /// recursion over the stages: linear in M, not a dense solve over M n variables. Cost
-/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.16-0.40 ms on the paper
-/// paths, 23-46x the greedy step's in the same run (median over the runs 38.3x), p99 0.4-13 ms
+/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.16-0.41 ms on the paper
+/// paths, 23-49x the greedy step's in the same run (median over the runs 37.5x), p99 0.4-13 ms
 /// (issue 13's targets, <= 15x and p99 <= 1 ms, are not met yet).
 
 #include <functional>
