@@ -109,13 +109,15 @@ class SqpSolverBase {
   /// Exp(b_n d_n), so by Baker-Campbell-Hausdorff e(u + d) ~ e + J d + 1/2 sum_{i<j} [b_i, b_j]
   /// d_i d_j near e = 0. Hence K_ij = K_ji = 1/2 (W y)^T ad(b_i) b_j (i < j), K_ii = 0: the
   /// symmetrised 1/2 (W y)^T (d b_i / d u_j + d b_j / d u_i), as d b_i / d u_j = [b_i, b_j] for a
-  /// joint j after i and 0 for j before i. [MR] §8.2 (Lie bracket of twists). The base columns
-  /// also change with the base velocities themselves (Jr(V dt), kinematics::
-  /// base_jacobian_derivative), which adds the same symmetrised term on the base block. Without
-  /// it (it is O(|V dt|) of the base block) the SQP iteration converged linearly in the null
-  /// space of Jc, at a rate of ~0.06 per iteration on the holonomic vertical helix at dt 0.1:
-  /// the feasibility test (|e| <= tolerance) ended its steps with the redundant motion
-  /// optimal only to 1e-5 - 3e-3 rad (the plans at tolerance 1e-9 and 1e-12 that far apart).
+  /// joint j after i and 0 for j before i. [MR] §8.2 (Lie bracket of twists). The base
+  /// velocities are not separate exponentials but one, Exp(V dt): between two base columns there
+  /// is no bracket, and their own term is that symmetrised derivative, d b_j / d u_a through
+  /// Jr(V dt) (kinematics::base_jacobian_derivative). With the bracket there instead (about 100x
+  /// the true term on the holonomic vertical helix) and that term left out, the SQP iteration
+  /// converged linearly in the null space of Jc, at a rate of ~0.06 per iteration on the
+  /// holonomic vertical helix at dt 0.1: the feasibility test (|e| <= tolerance) ended its steps
+  /// with the redundant motion optimal only to 1e-5 - 3e-3 rad (the plans at tolerance 1e-9 and
+  /// 1e-12 that far apart; now <= 1e-7).
   void add_constraint_curvature(const VecN& u, const lie::Vec6& y, MatN& H) const {
     const lie::Vec6 wy = p_.weights.cwiseProduct(y);
     const Mat6N& B = kin_.J_body;
