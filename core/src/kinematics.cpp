@@ -24,6 +24,24 @@ SE3 joint_exp(const model::Joint& joint, double q) {
   return {R, p - R * p};
 }
 
+/// The base's part of step_fk_jacobian: out.world_T_base after the step, and the base columns
+/// of out.J_body in the base frame after it (not yet Ad(base_T_ee^-1)): d/du_j Exp(V dt) =
+/// Exp(V dt) * Exp(Jr(V dt) S_j dt d), a body twist at the base after the step, which is the base
+/// frame of the arm's space Jacobian. [SOLA] Eq. (179).
+void base_step(const model::RobotModel& model, const SE3& world_T_base_prev,
+               const Eigen::Ref<const Eigen::VectorXd>& u_base, double dt, StepKinematics& out) {
+  const int nb = model.num_base();
+  if (nb == 0) {
+    out.world_T_base = world_T_base_prev;
+    return;
+  }
+  const Vec6 xi = base_twist(model, u_base) * dt;
+  out.world_T_base = world_T_base_prev * SE3::exp(xi);
+  const lie::Mat6 Jr = lie::se3_right_jacobian(xi);
+  // Base screws are the unit twists e_2 (omega), e_3 (v / vx), e_4 (vy): Jr S_j = Jr.col(2 + j).
+  for (int j = 0; j < nb; ++j) out.J_body.col(j) = Jr.col(2 + j) * dt;
+}
+
 }  // namespace
 
 SE3 arm_fk(const model::RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& q) {
@@ -90,17 +108,7 @@ void step_fk_jacobian(const model::RobotModel& model, const SE3& world_T_base_pr
   }
   out.base_T_ee = T * model.home;
 
-  // Base: d/du_j Exp(V dt) = Exp(V dt) * Exp(Jr(V dt) S_j dt d), a body twist at the base after
-  // the step, which is the base frame of the arm's space Jacobian. [SOLA] Eq. (179).
-  if (nb > 0) {
-    const Vec6 xi = base_twist(model, u.head(nb)) * dt;
-    out.world_T_base = world_T_base_prev * SE3::exp(xi);
-    const lie::Mat6 Jr = lie::se3_right_jacobian(xi);
-    // Base screws are the unit twists e_2 (omega), e_3 (v / vx), e_4 (vy): Jr S_j = Jr.col(2 + j).
-    for (int j = 0; j < nb; ++j) out.J_body.col(j) = Jr.col(2 + j) * dt;
-  } else {
-    out.world_T_base = world_T_base_prev;
-  }
+  base_step(model, world_T_base_prev, u.head(nb), dt, out);
   out.world_T_ee = out.world_T_base * out.base_T_ee;
 
   // Base-frame twists -> end-effector body twists: Ad(base_T_ee^-1).
@@ -167,12 +175,10 @@ void step_fk_jacobian_moved(const model::RobotModel& model, const SE3& world_T_b
   }
   VecN ub = u.head(nb);
   ub(i) += h;
-  const Vec6 xi = base_twist(model, ub) * dt;
-  out.world_T_base = world_T_base_prev * SE3::exp(xi);
+  base_step(model, world_T_base_prev, ub, dt, out);
   out.base_T_ee = at.base_T_ee;
   out.world_T_ee = out.world_T_base * out.base_T_ee;
-  const lie::Mat6 Jr = lie::se3_right_jacobian(xi);
-  for (int j = 0; j < nb; ++j) out.J_body.col(j) = out.base_T_ee.adjoint_inv_apply(Jr.col(2 + j) * dt);
+  for (int j = 0; j < nb; ++j) out.J_body.col(j) = out.base_T_ee.adjoint_inv_apply(out.J_body.col(j));
 }
 
 }  // namespace slithers::kinematics
