@@ -188,8 +188,16 @@ class SqpSolverBase {
     }
     if (shift_free) {
       const double floor = std::max(kShiftFloor * p_.hdiag.minCoeff(), 1e-8);
-      const double lmin = Eigen::SelfAdjointEigenSolver<MatN>(Hf, Eigen::EigenvaluesOnly).eigenvalues()(0);
-      if (lmin < floor) Hf.diagonal().array() += floor - lmin;
+      // Hf - floor I positive definite means lmin > floor: one Cholesky decides that, and only a
+      // block below the floor needs its smallest eigenvalue (the shift's size). On the paper runs'
+      // start transients -12 % time (the holonomic vertical helix at dt 0.2, its first three
+      // steps: 56 -> 49 us each), the same iterations and plans (step_stats paper --repeat 3).
+      MatN below = Hf;
+      below.diagonal().array() -= floor;
+      if (Eigen::LLT<MatN>(below).info() != Eigen::Success) {
+        const double lmin = Eigen::SelfAdjointEigenSolver<MatN>(Hf, Eigen::EigenvaluesOnly).eigenvalues()(0);
+        if (lmin < floor) Hf.diagonal().array() += floor - lmin;
+      }
     }
     const VecN df = Eigen::LLT<MatN>(Hf).solve(-gf);
     for (int a = 0; a < nf; ++a) d(idx[a]) = df(a);
