@@ -14,11 +14,11 @@
 //  2. Penalty Newton, when the linearised constraint cannot be met within the box or ||y|| > 1
 //     and the SQP step does not descend phi (the exact penalty prefers a residual, e.g. the start
 //     transient): projected Newton on f + ||c|| with c != 0 and the Hessian H_f + Jc^T (I - c^
-//     c^T) Jc / ||c|| + the constraint curvature, which is replaced by the finite-difference
-//     Hessian of phi (penalty_direction()) after a penalty step inside the trust region (the
-//     best-effort point's local regime; penalty_local_) or 16 consecutive penalty iterations; it
-//     stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12 with the
-//     finite-difference Hessian, kLocalStationarySlope). In that local regime, and after a
+//     c^T) Jc / ||c|| + the constraint curvature (its expansion about e = 0), which is replaced
+//     by the exact Hessian of phi (penalty_direction()) after a penalty step inside the trust
+//     region (the best-effort point's local regime; penalty_local_) or 16 consecutive penalty
+//     iterations; it stops once the Newton decrease is below 1e-8 of phi (kStationarySlope; 1e-12
+//     with the exact Hessian, kLocalStationarySlope). In that local regime, and after a
 //     penalty step that the trust region clipped far from the goal (||c|| > kFarResidual), the
 //     SQP direction is not tried again until ||c|| has halved (kSqpRetryResidual).
 // A per-iteration trust region keeps each step on a descent path from the previous state (the
@@ -40,13 +40,13 @@ namespace {
 constexpr double kMaxMultiplier = 1.0 - 1e-9;
 /// Relative decrease of phi below which a penalty (best-effort) iteration stops.
 constexpr double kStationarySlope = 1e-8;
-/// The same with the finite-difference Hessian in the local regime (penalty_local_), where
+/// The same with the exact Hessian in the local regime (penalty_local_), where
 /// Newton converges quadratically and the tighter test costs ~2 iterations: the end point of a
 /// best-effort step is then determined to ~1e-8, not to the ~1e-6 that round-off in the input
 /// moves it by at 1e-8 (two models equal to rounding, tests/python test_client.py: 3.0e-6 apart
 /// at 1e-8 and 1e-10, within 1e-6 at 1e-12).
 constexpr double kLocalStationarySlope = 1e-12;
-/// Consecutive penalty iterations with the analytic Hessian, before the finite-difference one.
+/// Consecutive penalty iterations with the expansion's Hessian, before the exact one.
 constexpr int kAnalyticPenaltyIterations = 16;
 /// In the penalty iteration's local regime (penalty_local_) the SQP direction is tried again only
 /// once ||c|| fell below this fraction of its value at the last try: towards a best-effort point
@@ -227,13 +227,13 @@ class Solver : SqpSolverBase {
   }
 
   int penalty_run_ = 0;  // consecutive penalty iterations
-  bool exact_ = false;  // the last penalty direction used the finite-difference Hessian
+  bool exact_ = false;  // the last penalty direction used the exact Hessian
   double cn_at_sqp_ = 0.0;  // ||c|| where the SQP direction was last tried
   /// The last penalty step was inside the trust region and either whole (not cut by the line
   /// search) or an analytic-Hessian step: the iteration is in the best-effort point's local
   /// regime, where penalty_direction()'s analytic Hessian converges linearly (or, where the line
-  /// search cuts its steps, zig-zags) and the finite-difference one quadratically, so the next
-  /// penalty iteration takes the latter. Kept only while the finite-difference steps stay whole:
+  /// search cuts its steps, zig-zags) and the exact one quadratically, so the next
+  /// penalty iteration takes the latter. Kept only while the exact steps stay whole:
   /// near the norm's kink (|c| ~ 5e-4, a bound active) that Hessian can mislead, and held there
   /// it crept to the 200-iteration cap (one random robot's step). The analytic steps that the
   /// line search cut used to wait for kAnalyticPenaltyIterations: the holonomic vertical helix
@@ -299,9 +299,16 @@ class Solver : SqpSolverBase {
   /// near e = 0 (it leaves out the derivative of Jr^-1(e)).
   /// Far from it, in a start transient with a pose error of 0.2-1 m, that model made the
   /// iteration converge linearly (up to the 200-iteration cap on the paper runs), while Newton
-  /// with the exact Hessian converges in 17-25 iterations. With `exact`, the Hessian is the
-  /// forward difference of the analytic gradient of phi (n more Jacobian evaluations; Nocedal &
-  /// Wright §8.1). It is used in the local regime (penalty_local_), or after
+  /// with the exact Hessian converges in 17-25 iterations. With `exact`, the constraint
+  /// curvature is add_exact_constraint_curvature()'s (exact at any e: the derivative of Jr^-1(a)
+  /// by differences of that 6x6 matrix in a, the rest in closed form), and the margin's is its
+  /// own (SingularityMargin::hessian). Until 2026-12-24 it was the forward difference of the
+  /// analytic gradient of phi (n more Jacobian evaluations; Nocedal & Wright §8.1): the same
+  /// iterations and RMSE (5 digits) on the twelve paper runs, each exact Hessian ~2x cheaper
+  /// (the holonomic vertical helix at dt 0.2, its three start-transient steps: 49 -> 40.5 us each;
+  /// its p99 / median 10.1 -> 8.7), random robots p90 32 -> 25 us, p99 125-134 -> 108-110 us,
+  /// converged after 1 s 88.79 -> 88.89 % (step_stats paper --repeat 3, step_stats random, the
+  /// two binaries alternated twice). It is used in the local regime (penalty_local_), or after
   /// kAnalyticPenaltyIterations consecutive penalty iterations. Switched on from the
   /// first iteration, it lands the holonomic vertical helix at dt 0.2 on a different arm
   /// configuration whose steady joint jerk is 5.45 rad/s^3 (limit 5): far from the best-effort
@@ -327,27 +334,14 @@ class Solver : SqpSolverBase {
     const lie::Vec6 chat = c_ / cn;
     VecN g = g0;
     g.noalias() += Jc_.transpose() * chat;
+    const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
     MatN H(n_, n_);
+    H.noalias() = (Jc_.transpose() * P) / cn;
+    H.diagonal() += hf;
     if (exact) {
-      kinematics::StepKinematics kin;
-      lie::Vec6 e;
-      Mat6N J;
-      for (int i = 0; i < n_; ++i) {
-        VecN x = u;
-        x(i) += 1e-6 * (1.0 + std::abs(u(i)));
-        const double h = x(i) - u(i);  // the representable step
-        p_.error_and_jacobian_moved(u, kin_, i, h, kin, e, J);
-        const lie::Vec6 c = p_.weights.asDiagonal() * e;
-        VecN gx = p_.grad_f(x);
-        gx.noalias() += (p_.weights.asDiagonal() * J).transpose() * (c / c.norm());
-        H.col(i) = (gx - g) / h;
-      }
-      const MatN Hs = 0.5 * (H + H.transpose());
-      H = Hs;
+      if (gn.size() > 0) H += p_.singularity.hessian(*p_.model, u);
+      add_exact_constraint_curvature(u, chat, H);
     } else {
-      const Mat6N P = (lie::Mat6::Identity() - chat * chat.transpose()) * Jc_;
-      H.noalias() = (Jc_.transpose() * P) / cn;
-      H.diagonal() += hf;
       if (gn.size() > 0) H.noalias() += gn * gn.transpose();  // (add_margin_hessian: see there)
       add_constraint_curvature(u, chat, H);
     }

@@ -96,6 +96,11 @@ struct StepProblem {
     kinematics::step_fk_jacobian_moved(*model, world_T_base_prev, u, dt, at, i, h, kin);
     error_and_jacobian_of(kin, e, J);
   }
+  /// The argument a of Log whose inverse right Jacobian gives de/du = Jr^-1(a) J_body: e itself
+  /// for the geodesic error, Log(T) = e + Log(goal) for the paper's.
+  lie::Vec6 log_argument(const lie::Vec6& e) const {
+    return error_model == ErrorModel::kGeodesic ? e : lie::Vec6(e + log_goal);
+  }
   /// e and de/du from the step's kinematics.
   void error_and_jacobian_of(const kinematics::StepKinematics& kin, lie::Vec6& e, Mat6N& J) const {
     lie::Vec6 log_arg;

@@ -138,6 +138,47 @@ class SqpSolverBase {
         H(a, b) += 0.5 * wy.dot(dB[static_cast<std::size_t>(a)].col(b) + dB[static_cast<std::size_t>(b)].col(a));
   }
 
+  /// The exact second-order term of y^T W e(u) at any pose error (add_constraint_curvature's is
+  /// its expansion about e = 0). With de/du = Jr^-1(a) B (B the body Jacobian, a the argument of
+  /// Log, StepProblem::log_argument) and m = W y,
+  ///   d2 (m^T e) / du_i du_j = (Jr^-T(a) m)^T d b_i / d u_j + m^T (d Jr^-1(a) / d u_j) b_i,
+  /// the first term the bracket of add_constraint_curvature (unsymmetrised, with Jr^-T m for m),
+  /// the second through a: sum_k (de/du)_kj Q_k^T b_i, Q_k = (d Jr^-1 / d a_k)^T m, by central
+  /// differences of Jr^-1 in a (twelve 6x6 evaluations, error ~1e-10 relative). At e = 0,
+  /// Jr^-1(a) = I + 1/2 ad(a) + O(a^2) and the sum is add_constraint_curvature's. The whole
+  /// matrix is symmetric; it is symmetrised against round-off.
+  void add_exact_constraint_curvature(const VecN& u, const lie::Vec6& y, MatN& H) const {
+    const lie::Vec6 m = p_.weights.cwiseProduct(y);
+    const lie::Vec6 a = p_.log_argument(e_);
+    const lie::Mat6 Jri = lie::se3_right_jacobian_inv(a);
+    const lie::Vec6 psi = Jri.transpose() * m;
+    const Mat6N& B = kin_.J_body;
+    lie::Mat6 Q;
+    for (int k = 0; k < 6; ++k) {
+      lie::Vec6 ap = a, am = a;
+      ap(k) += 1e-5 * (1.0 + std::abs(a(k)));
+      am(k) -= 1e-5 * (1.0 + std::abs(a(k)));
+      Q.col(k) = (lie::se3_right_jacobian_inv(ap) - lie::se3_right_jacobian_inv(am)).transpose() * m / (ap(k) - am(k));
+    }
+    const Mat6N Je = Jri * B;
+    MatN K(n_, n_);
+    K.noalias() = B.transpose() * (Q * Je);
+    const int nb = p_.model->num_base();
+    for (int i = 0; i < n_; ++i) {
+      const lie::Vec3 wi = B.col(i).head<3>(), vi = B.col(i).tail<3>();
+      for (int j = std::max(i + 1, nb); j < n_; ++j) {
+        const lie::Vec3 wj = B.col(j).head<3>(), vj = B.col(j).tail<3>();
+        K(i, j) += psi.head<3>().dot(wi.cross(wj)) + psi.tail<3>().dot(wi.cross(vj) + vi.cross(wj));
+      }
+    }
+    if (nb > 0) {
+      const auto dB = kinematics::base_jacobian_derivative(*p_.model, u.head(nb), p_.dt, kin_.base_T_ee);
+      for (int i = 0; i < nb; ++i)
+        for (int j = 0; j < nb; ++j) K(i, j) += psi.dot(dB[static_cast<std::size_t>(j)].col(i));
+    }
+    H += 0.5 * (K + K.transpose());
+  }
+
   /// Makes H positive definite by adding tau I if needed (Nocedal & Wright Alg. 3.3). With
   /// `extra`, the test is on H + extra (a positive semidefinite part of the subproblem's Hessian
   /// that is not in H), and only the shift tau I goes into H.

@@ -5,22 +5,23 @@
 // start postures. No step fails, converged steps are within the tolerance, plans are
 // deterministic, plans never leave their bounds, and the generator's paths are reachable by
 // construction. Convergence rates and the distributions of iterations and time are printed by
-// tests/bench/core/step_stats (`step_stats random [--sl2qp]`), not asserted here: today 88.8 %
-// of the steps after the first second converge with the default solver (87.8 % after 3 s),
-// against the 99.9 % (step_stats random, 60 cases, 8100 steps after 1 s; 89.1 % before
+// tests/bench/core/step_stats (`step_stats random [--sl2qp]`), not asserted here: today 88.9 %
+// of the steps after the first second converge with the default solver (87.9 % after 3 s),
+// against the 99.9 % (step_stats random, 60 cases, 8100 steps after 1 s; 88.8 % before
+// the penalty iteration's exact Hessian in closed form, newton_solver.cpp; 89.1 % before
 // the best-effort iteration's trust region and Hessian switch of 2026-12-24, newton_solver.cpp,
 // whose differential-drive cases take other branches; 88.4 % before the box kept joints within
 // braking distance of their limits; 88.6 % before its Hessian switch after cut analytic steps,
 // newton_solver.cpp penalty_local_; 88.86 % before its far regime, penalty_far_; 88.94 % before
 // the base's own curvature, sqp_common.hpp add_constraint_curvature, with 12 steps of two
 // differential-drive cases on other branches, the seed sets 2000 and 3000 within one step). Of
-// its 908 misses 803 end with a bound of their box active (a position bound in 411, a velocity
-// bound in 618, an acceleration bound or braking side in 566), and 105 with none (best-effort
+// its 900 misses 800 end with a bound of their box active (a position bound in 401, a velocity
+// bound in 612, an acceleration bound or braking side in 567), and 100 with none (best-effort
 // runs where the exact penalty with lambda_e = 25 prefers a residual of a few cm). They are not
 // the random start's: started exactly at the generating
 // trajectory's first posture and base pose, 88.1 % converged (measured before the braking
-// side). 827 of the 908 misses are on mobile bases (the differential-drive cases: 71.9 %):
-// the greedy plan resolves the redundancy (base + arm, or 7 joints) by its own motion and
+// side). Before the exact Hessian, 827 of the 908 misses were on mobile bases (the
+// differential-drive cases: 71.9 %): the greedy plan resolves the redundancy (base + arm, or 7 joints) by its own motion and
 // posture terms, not as the generating trajectory does, and its posture later meets a joint
 // limit that the generator's never reaches (the misses do not fall after 3 s). Lookahead 10
 // gives 91.5 %.
