@@ -80,6 +80,12 @@ struct PlannerOptions {
   /// 2.0-2.6 s, where the margin prolongs its start transient, a start-transient step of the
   /// holonomic vertical helix at dt 0.2 ends at the 200-iteration cap, and the median step takes
   /// 64-102 us (off: 5-12); no (w, s0) of 12 tried met all (tests/core/singularity_test.cpp).
+  /// Since (2026-12-24): no step at the cap (at most 24 iterations), the median 28-48 us with the
+  /// singular values from the Gram matrix's eigendecomposition (singularity.cpp), but the
+  /// differential-drive horizontal helix at dt 0.2 takes a branch whose steady joint jerk is
+  /// 60 rad/s^3 (1.7 before: its branch is chosen at rounding level in the start transient), and
+  /// on the random robots (step_stats random --singularity 1000) 72.5 % of the steps after 1 s
+  /// converge (88.9 % off): there the margin's gradient outweighs the pose penalty lambda_e.
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
