@@ -253,16 +253,49 @@ class SqpSolverBase {
   template <class SolveMultiplier, class NoFree>
   bool active_set_direction(const VecN& u, const VecN& g, const MatN& H, VecN& d, lie::Vec6& y,
                             SolveMultiplier&& solve_multiplier, NoFree&& no_free) {
+    if ((warm_side_ != 0).any()) {
+      const ActiveSet r = active_set_solve(u, g, H, d, y, solve_multiplier, true);
+      if (r == ActiveSet::kStep) return true;
+    }
+    const ActiveSet r = active_set_solve(u, g, H, d, y, solve_multiplier, false);
+    if (r == ActiveSet::kNoFree) return no_free(lie::Vec6(c_ + Jc_ * d));
+    return r == ActiveSet::kStep;
+  }
+
+  enum class ActiveSet { kStep, kNoStep, kNoFree };
+  /// active_set_direction's passes, from no variable fixed (but those with an empty box) or, with
+  /// `warm`, from the sides of the box the last QP ended on (warm_side_): a start-transient
+  /// iteration usually keeps them, and then needs one pass instead of one per bound. A warm start
+  /// that fixes too many (no free variables, or a 6 x 6 system without full rank) is no answer:
+  /// the caller starts again cold. Measured against the cold start alone, the two alternated
+  /// twice (step_stats paper --repeat 3, step_stats random): the same iterations everywhere, the
+  /// differential-drive vertical helix at dt 0.2 p99 / median 10.2 -> 9.3 (its 12-iteration
+  /// start-transient step 45 -> 40 us), random robots' median step 10.1 -> 9.2 us, p99 the same.
+  template <class SolveMultiplier>
+  ActiveSet active_set_solve(const VecN& u, const VecN& g, const MatN& H, VecN& d, lie::Vec6& y,
+                             SolveMultiplier& solve_multiplier, bool warm) {
     Mask fixed(n_);
     d = VecN::Zero(n_);
     for (int i = 0; i < n_; ++i) fixed(i) = p_.upper(i) - p_.lower(i) <= 0.0;
+    if (warm) {
+      for (int i = 0; i < n_; ++i) {
+        if (fixed(i) || warm_side_(i) == 0) continue;
+        fixed(i) = true;
+        d(i) = (warm_side_(i) > 0 ? p_.upper(i) : p_.lower(i)) - u(i);
+      }
+    }
+    const auto remember = [&] {
+      warm_side_.setZero(n_);
+      for (int i = 0; i < n_; ++i)
+        if (fixed(i) && p_.upper(i) - p_.lower(i) > 0.0) warm_side_(i) = u(i) + d(i) >= p_.upper(i) ? 1 : -1;
+    };
     for (int pass = 0; pass <= n_; ++pass) {
       int nf = 0;
       for (int i = 0; i < n_; ++i)
         if (!fixed(i)) free_[nf++] = i;
       if (nf == 0) {
         nfree_ = 0;
-        return no_free(lie::Vec6(c_ + Jc_ * d));
+        return ActiveSet::kNoFree;
       }
       MatN Hf(nf, nf);
       VecN gf(nf);
@@ -279,11 +312,11 @@ class SqpSolverBase {
         Jf.col(a) = Jc_.col(i);
       }
       Eigen::LLT<MatN> llt(Hf);
-      if (llt.info() != Eigen::Success) return false;
+      if (llt.info() != Eigen::Success) return ActiveSet::kNoStep;
       X_ = llt.solve(Jf.transpose());  // H_F^-1 Jc_F^T, nf x 6
       const VecN w = llt.solve(gf);
       const lie::Mat6 M = Jf * X_;
-      if (!solve_multiplier(M, lie::Vec6(rhs - Jf * w), y) || !y.allFinite()) return false;
+      if (!solve_multiplier(M, lie::Vec6(rhs - Jf * w), y) || !y.allFinite()) return ActiveSet::kNoStep;
       nfree_ = nf;
       const VecN df = -w - X_ * y;
       int worst = -1;
@@ -313,7 +346,10 @@ class SqpSolverBase {
         const bool at_lower = u(i) + d(i) <= p_.lower(i);
         if ((at_lower && grad < 0.0) || (!at_lower && grad > 0.0)) release = i;
       }
-      if (release < 0 || pass == n_) return true;
+      if (release < 0 || pass == n_) {
+        remember();
+        return ActiveSet::kStep;
+      }
       fixed(release) = false;
     }
     // The last pass moved a variable to its bound and left no pass to re-solve the others, so d
@@ -326,7 +362,7 @@ class SqpSolverBase {
     // solvers as they are: the paper runs' RMSE the same to 5 digits (one step of the holonomic
     // horizontal helix at dt 0.2 takes 33 iterations, was 27), the random robots' convergence
     // the same (88.383 %), their slowest step 0.59 ms.
-    return false;
+    return ActiveSet::kNoStep;
   }
 
   const StepProblem& p_;
@@ -340,6 +376,8 @@ class SqpSolverBase {
   Eigen::Matrix<double, Eigen::Dynamic, 6, 0, model::kMaxVariables, 6> X_;
   int free_[model::kMaxVariables] = {};
   int nfree_ = 0;
+  /// The sides of the box the last QP's fixed variables ended on (+1 upper, -1 lower, 0 free).
+  Eigen::Array<signed char, Eigen::Dynamic, 1, 0, model::kMaxVariables, 1> warm_side_;
 };
 
 }  // namespace slithers::optim::detail
