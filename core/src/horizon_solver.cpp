@@ -584,6 +584,13 @@ class Horizon {
   /// own curvature, and the steps to an unreachable goal converged linearly (a 1.5 m jump on the
   /// paper's robots, tests/core/lookahead_test.cpp: 196-200 iterations, stopped at
   /// max_iterations up to 6 % above the optimum; with them 39-48 and at it).
+  /// Tried and left (2026-12-24, step_stats lookahead, N = 10, both in one session): the exact
+  /// terms where a stage's Log argument exceeds 1e-3 (sqp_common.hpp
+  /// add_exact_constraint_curvature: brackets with Jr^-T(a) W gc, plus the term through
+  /// Jr^-1(a)): the paper runs the same (RMSE to 4 digits, their start transients still 12-18 ms),
+  /// the limit paths' RMSE ratios lower (holonomic jump 0.598 -> 0.534, differential-drive 0.486 ->
+  /// 0.460, sprint 0.082 -> 0.074) but their steps slower (median 391 -> 564 us on the
+  /// differential-drive jump, the holonomic jump's slowest step 7 -> 20 ms).
   void add_curvature(Stage& st, const VecX& lambda_next) const {
     // Only the xi and u rows/columns are non-zero: Lc is (6 + n) square over [xi; u].
     st.Lc.setZero(6 + n_, 6 + n_);

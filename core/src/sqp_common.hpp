@@ -27,6 +27,21 @@ inline constexpr double kNewtonRegion = 1e-7;
 /// `shift_free` leaves a free block's Hessian with.
 inline constexpr double kShiftFloor = 1e-2;
 
+/// Q = d (Jr^-1(a)^T m) / da (6 x 6; column k the derivative in a_k), by central differences
+/// of Jr^-1 (twelve evaluations, error ~1e-10 relative): the part of the exact second derivative
+/// of m^T e that comes from Jr^-1 changing with the pose error (SqpSolverBase::
+/// add_exact_constraint_curvature).
+inline lie::Mat6 inverse_right_jacobian_derivative(const lie::Vec6& a, const lie::Vec6& m) {
+  lie::Mat6 Q;
+  for (int k = 0; k < 6; ++k) {
+    lie::Vec6 ap = a, am = a;
+    ap(k) += 1e-5 * (1.0 + std::abs(a(k)));
+    am(k) -= 1e-5 * (1.0 + std::abs(a(k)));
+    Q.col(k) = (lie::se3_right_jacobian_inv(ap) - lie::se3_right_jacobian_inv(am)).transpose() * m / (ap(k) - am(k));
+  }
+  return Q;
+}
+
 class SqpSolverBase {
  protected:
   using Mask = Eigen::Array<bool, Eigen::Dynamic, 1, 0, model::kMaxVariables, 1>;
@@ -153,16 +168,9 @@ class SqpSolverBase {
     const lie::Mat6 Jri = lie::se3_right_jacobian_inv(a);
     const lie::Vec6 psi = Jri.transpose() * m;
     const Mat6N& B = kin_.J_body;
-    lie::Mat6 Q;
-    for (int k = 0; k < 6; ++k) {
-      lie::Vec6 ap = a, am = a;
-      ap(k) += 1e-5 * (1.0 + std::abs(a(k)));
-      am(k) -= 1e-5 * (1.0 + std::abs(a(k)));
-      Q.col(k) = (lie::se3_right_jacobian_inv(ap) - lie::se3_right_jacobian_inv(am)).transpose() * m / (ap(k) - am(k));
-    }
     const Mat6N Je = Jri * B;
     MatN K(n_, n_);
-    K.noalias() = B.transpose() * (Q * Je);
+    K.noalias() = B.transpose() * (inverse_right_jacobian_derivative(a, m) * Je);
     const int nb = p_.model->num_base();
     for (int i = 0; i < n_; ++i) {
       const lie::Vec3 wi = B.col(i).head<3>(), vi = B.col(i).tail<3>();
