@@ -75,7 +75,8 @@ constexpr double kSqpRetryResidual = 0.5;
 /// exact (102 of 200 end best-effort at 1e-9 - 1e-7 m) and move with any change of the start
 /// transient: its largest steady error 6.8e-8 m here; 2.8e-7 m at 1, 1.5e-6 m at 0.1
 /// (Planner.PaperErrorModelTracksToo: 1e-6), 1.9e-7 m at 10, where the paper runs' p99 is back
-/// at 99 us.
+/// at 99 us. (Since that model's SQP steps take the exact curvature, run(): 18 of 200 steps
+/// there end best-effort, its largest steady error 2.2e-8 m.)
 constexpr double kFarResidual = 1.0;
 /// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
 constexpr double kMarginHessianLag = 0.05;
@@ -108,7 +109,20 @@ class Solver : SqpSolverBase {
         MatN H = MatN::Zero(n_, n_);
         H.diagonal() = hf;
         add_margin_hessian(u, gn, H);
-        add_constraint_curvature(u, y, H);
+        // The expansion about e = 0 is the curvature at a geodesic solution (e = Log(G^-1 T) -> 0);
+        // the paper's error Log(T) - Log(G) has Log's argument at Log(G) there, where Jr^-1 is
+        // not I, so its SQP steps take the exact term. Measured on the twelve paper runs with
+        // ErrorModel::kPaper, against the expansion: the slowest step of each run 79-1127 ->
+        // 51-1269 us, the most iterations of a step in a run 11-147 (20-200 before; the
+        // differential-drive vertical helix at dt 0.1 no longer reaches the 200-iteration cap,
+        // the holonomic one at dt 0.1 takes 11 instead of 160), converged steps on
+        // the differential-drive horizontal helix at dt 0.1 106 -> 182 of 200, medians 1-2 us up
+        // (12 evaluations of Jr^-1 an iteration). For the geodesic error in its start transients
+        // (|e| > 1e-3) the exact term only cost time (medians +10 %, the same iterations).
+        if (p_.error_model == ErrorModel::kPaper)
+          add_exact_constraint_curvature(u, y, H);
+        else
+          add_constraint_curvature(u, y, H);
         const double gamma = augment(H);
         sqp = sqp_direction(u, g, H, d, y_qp);
         // The QP's multiplier for H + gamma Jc^T Jc is y + gamma Jc d = y - gamma c for H's.
