@@ -17,7 +17,7 @@ struct SingularTriplets {
   int r = 0;
   Eigen::Matrix<double, 6, 1> sigma;
   lie::Mat6 U;
-  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, model::kMaxVariables, 6> V;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, 6> V;
 };
 
 /// From the symmetric eigendecomposition of the smaller Gram matrix (Js^T Js, or Js Js^T for
