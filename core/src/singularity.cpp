@@ -25,14 +25,20 @@ struct SingularTriplets {
 /// Js^T u_k / sigma_k): ~4x cheaper than a Jacobi SVD of a 6 x 6 matrix (1.3 against 5.0 us).
 /// Where the smallest singular value is below 1e-6 of the largest, the squares carry too few
 /// digits for it and its other-side vector, and a Jacobi SVD gives them.
-SingularTriplets singular_triplets(const Mat6N& Js, bool vectors) {
+using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+
+/// The Gram matrix of Js's smaller side: Js^T Js (nj x nj) up to 6 joints, Js Js^T (6 x 6) above.
+Gram gram_of(const Mat6N& Js) {
+  return Js.cols() > 6 ? Gram(Js * Js.transpose()) : Gram(Js.transpose() * Js);
+}
+
+/// `G` is gram_of(Js).
+SingularTriplets singular_triplets(const Mat6N& Js, const Gram& G, bool vectors) {
   const int nj = static_cast<int>(Js.cols());
   SingularTriplets t;
   t.r = std::min(6, nj);
   const int r = t.r;
-  using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   const bool wide = nj > 6;  // more joints than twist directions
-  const Gram G = wide ? Gram(Js * Js.transpose()) : Gram(Js.transpose() * Js);
   const Eigen::SelfAdjointEigenSolver<Gram> eig(G, vectors ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
   const int m = static_cast<int>(G.rows());  // eigenvalues ascending: the largest r of them
   for (int k = 0; k < r; ++k) t.sigma(k) = std::sqrt(std::max(0.0, eig.eigenvalues()(m - 1 - k)));
@@ -111,7 +117,7 @@ double singularity_measure(const Eigen::Ref<const Eigen::Matrix<double, 6, Eigen
   Mat6N Js = B;
   Js.bottomRows<3>() *= inv_length;
   const int k = std::min(6, nj) - 1;  // singular values are sorted in decreasing order
-  const SingularTriplets t = singular_triplets(Js, grad != nullptr);
+  const SingularTriplets t = singular_triplets(Js, gram_of(Js), grad != nullptr);
   if (grad != nullptr) *grad = singular_value_gradient(B, t, k, inv_length);
   return t.sigma(k);
 }
@@ -133,13 +139,14 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   // p90 533 -> 375 us, iteration histogram identical; on the paper runs (step_stats paper
   // --singularity 1000 --repeat 3) no change, as their arms sit at the margin, where the SVD
   // (62 % of the time there, perf) is still needed.
+  const Gram G = gram_of(Js);
   {
-    MatN gram = nj <= 6 ? MatN(Js.transpose() * Js) : MatN(Js * Js.transpose());
-    gram.diagonal().array() -= margin * margin;
-    if (Eigen::LLT<MatN>(gram).info() == Eigen::Success) return 0.0;
+    Gram shifted = G;
+    shifted.diagonal().array() -= margin * margin;
+    if (Eigen::LLT<Gram>(shifted).info() == Eigen::Success) return 0.0;
   }
   const bool derivatives = grad != nullptr || gn != nullptr;
-  const SingularTriplets svd = singular_triplets(Js, derivatives);
+  const SingularTriplets svd = singular_triplets(Js, G, derivatives);
   double value = 0.0;
   int active_count = 0;
   for (int k = 0; k < r; ++k) active_count += svd.sigma(k) < margin ? 1 : 0;
