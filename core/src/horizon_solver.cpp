@@ -12,6 +12,39 @@
 //    (the regime where the greedy step is exact), where it is not y -> c/||c|| and the stage keeps
 //    its best trade-off. The inner problems are smooth (C1), so one Newton method serves both
 //    regimes and no stage has to choose between an SQP and a penalty branch.
+//  * SQP first where every stage is within reach (sqp()): where every warm multiplier is inside
+//    the unit ball, the exact penalty's optimum is most likely the one with every c_i = 0, i.e.
+//    the equality-constrained problem's (its stationarity with ||y_i|| <= 1 is the penalty's
+//    subgradient condition). Newton steps on the Lagrangian f + y^T c + mu/2 |c|^2, with each
+//    stage's linearised pose constraint eliminated in the recursion's free block by a Schur
+//    complement (add_pose_constraint, which also gives the step's multipliers), converge
+//    quadratically from the shifted plan: 1-3 iterations a steady step where the multiplier
+//    method takes 4-9. A solve whose multipliers leave the ball, whose step is cut to the trust
+//    radius (the goals far from the warm start), that finds no descent, or in which a stage's
+//    free inputs cannot meet its constraint (fewer than 6, or rank < 6 at a singularity or with
+//    too many held) goes back to its warm start and the multiplier method. The line search's
+//    merit is the augmented Lagrangian f + ybar^T c + mu/2 |c|^2 at the step's multipliers ybar,
+//    not Phi: near the solution Phi's nonsmooth ||c|| rejects the full step, whose second-order
+//    rise of ||c|| outweighs f's fall (the Maratos effect; the sprint path's steady steps were
+//    cut 8x and took 8 iterations, now 2). The second-order terms (add_curvature) take y alone
+//    and are tried every iteration (Newton's quadratic phase needs them; the stage Hessians'
+//    mu C^T C makes a free block positive definite where the Lagrangian's Hessian is on the
+//    constraint's null space). Measured (step_stats lookahead --repeat 3, N = 10, the multiplier
+//    method alone against SQP first, both binaries in one session): median step time ratio to
+//    greedy over the runs 38.4 -> 16.4 (8.4-30.0 per paper run: the horizontal helices and the
+//    sines at dt 0.2 take 2-4 iterations, the others 1), the paper runs' RMSE to 5 digits the
+//    same, steady errors <= 4.4e-10 m, the jump path's RMSE ratio to greedy 0.486 -> 0.470
+//    (differential drive) and 0.598 -> 0.496 (holonomic), the sprint's 0.083 / 0.014 unchanged,
+//    their slowest steps 14.0 -> 4.7 ms and 7.2 -> 5.7 ms; on the random robots at N = 10
+//    (step_stats random --lookahead 10) 91.32 % of the steps after 1 s converged (91.48 %),
+//    median step 355 -> 254 us, p99 5.2 -> 4.5 ms, steps at max_iterations 20 -> 11. At N = 3
+//    and 5 the median ratio is 6.6 and 11.1 (11.5 and 18.3 before). Tried and left: a larger
+//    augmentation (rho C^T C with rho = 10, 100 in place of mu = 1; the QP's solution is the
+//    same, but more iterations: median ratio 24.1, 30.2); the exact Phi with an SQP slope (the
+//    Maratos rejections above); after a failed SQP solve, the multiplier method from the SQP's
+//    iterate instead of the warm start (no faster; the differential-drive jump's largest error
+//    0.478 -> 0.510); a new stage's warm start from its own one-stage solve (median ratio 96: the stage's
+//    goal alone pulls it away from where the horizon puts it).
 //  * Chained bounds: projection on the stage variables. project() clamps u_0 into its box, then
 //    u_1 into the box its (clamped) history gives, and so on, so every iterate satisfies every
 //    stage's position, velocity and acceleration bounds exactly (the greedy step's box, its
@@ -44,12 +77,13 @@
 //    would need a weight ~1e8 and Newton systems conditioned ~1e10, or else a plan that violates
 //    its bounds by ~1e-5 rad; the projection costs one clamp per stage, keeps the applied step
 //    exactly in the greedy step's box, and each held bound is one pinned input in the recursion.
-//  * Exact penalty by a multiplier method, not the greedy step's SQP with e = 0 linearised: in a
+//  * Exact penalty by a multiplier method as the general solver, SQP only as a first try: in a
 //    Riccati recursion a stage-wise equality constraint must be eliminated stage by stage (its rank
 //    in the free inputs changes with the held set and is lost at a singularity), and each stage
 //    would switch to a penalty branch where its goal is out of reach, with no common merit. The
-//    price is linear convergence in the multipliers and in the directions the Gauss-Newton model
-//    gets wrong (the base velocities' own O(h^2) second-order terms are left out).
+//    multiplier method's price is linear convergence in the multipliers and in the directions the
+//    Gauss-Newton model gets wrong (the base velocities' own O(h^2) second-order terms are left
+//    out), which is what SQP first buys back where every stage is within reach.
 //  * One Newton step per multiplier update, not an inner solve to 1e-11 per update: the update
 //    y <- proj_ball(y + rho c) after every step is the proximal method of multipliers with an
 //    inexact (one-step) inner solve; its fixed points are the same (a step below kInnerStep and
@@ -319,6 +353,18 @@ constexpr int kMaxStalls = 3;
 /// plan_scale, that step still at the cap, as at 32: two-cycles that end by themselves are
 /// common in the random robots' differential-drive transients, and that one is irregular.
 constexpr int kMaxMultiplierReversals = 16;
+/// SQP iterations (sqp()) before the augmented Lagrangian iteration takes over. Measured
+/// (step_stats lookahead, N = 10): converged SQP solves take 1-3 iterations on the paper runs'
+/// steady steps, up to 6 in their transients.
+constexpr int kSqpIterations = 8;
+/// An SQP solve ends after a full step (no backtracking) whose stage-0 part is at most this long
+/// (rad, m, rad/s, m/s) once every stage is at its tolerance: Newton's quadratic convergence
+/// leaves the next step ~1e-6 (measured on the paper runs' steady steps: stage-0 steps of
+/// 3.4e-5 followed by 4e-7, 3.3e-6 by 1.5e-8). The greedy step ends as soon as its pose is at
+/// the tolerance (sqp_common.hpp finished_at); with 1e-6 here instead, the second iteration that
+/// confirms it doubles the step time (step_stats lookahead: median ratio to greedy 27.7 ->
+/// 16.6), with the same RMSE to 5 digits and steady errors <= 4.4e-10 m (1e-14).
+constexpr double kSqpStopStep = 1e-4;
 
 class Horizon {
  public:
@@ -363,13 +409,29 @@ class Horizon {
       }
       project(U);  // the boxes of the chosen U
     }
+    bool done = false;
+    // SQP only where every stage's warm multiplier is inside the unit ball: on its sphere the last
+    // plan left that stage short of its goal (the exact penalty's optimum with c_i != 0).
+    bool reachable = true;
+    for (const lie::Vec6& y : Y) reachable = reachable && y.norm() < 1.0 - 1e-9;
+    if (p_.sqp && reachable) {
+      std::vector<VecN> U0 = U;
+      std::vector<lie::Vec6> Y0 = Y;
+      done = sqp(U, Y);
+      if (!done) {  // the AL iteration from the same warm start
+        U.swap(U0);
+        Y.swap(Y0);
+        project(U);
+        curvature_failed_ = false;
+      }
+    }
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
     const double plan_scale = kRho * std::max(p_.plan_tolerance, p_.tolerance) * p_.weights.minCoeff();
     const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
     // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
     // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
     int stalls = 0;
-    while (iterations_ < p_.max_iterations && !failed_) {
+    while (!done && iterations_ < p_.max_iterations && !failed_) {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
       stalls = r == Inner::kStalled ? stalls + 1 : 0;
@@ -426,6 +488,49 @@ class Horizon {
     return out;
   }
 
+  /// SQP on the problem with every stage at its goal (c_i = 0), from U, Y: Newton steps on the
+  /// Lagrangian f + sum y_i^T c_i + mu/2 |c_i|^2 with each stage's linearised constraint
+  /// eliminated in the recursion's free block (add_pose_constraint), the multipliers from it, and
+  /// an augmented Lagrangian merit in the line search (inner()). true: converged (kSqpStopStep),
+  /// every stage at its tolerance and every multiplier in the unit ball, so that the point is
+  /// also the exact penalty's optimum (its subgradient condition with ||y_i|| <= 1); false: some
+  /// stage cannot meet its goal (fewer than 6 free inputs or a constraint of rank < 6 in them, a
+  /// multiplier outside the ball, no descent) or no convergence within kSqpIterations.
+  bool sqp(std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
+    sqp_ = true;
+    bool ok = false;
+    const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
+    for (int it = 0; it < kSqpIterations && iterations_ < p_.max_iterations; ++it) {
+      const Inner r = inner(U, Y, kInnerStep);
+      // A step cut to the trust radius: the goals are far from this warm start, the regime the
+      // augmented Lagrangian iteration is built for (a stage may well be out of reach).
+      if (r == Inner::kFailed || r == Inner::kStalled || last_len_ > kTrustRadius) break;
+      bool ball = true;
+      for (int i = 0; i < M_; ++i) {
+        lie::Vec6& y = Y[static_cast<std::size_t>(i)];
+        y += step_taken_ * st_[static_cast<std::size_t>(i)].nu;
+        ball = ball && y.norm() <= 1.0;
+      }
+      if (!ball && it >= 1) break;
+      // Converged once every stage is at its tolerance after a full step whose stage-0 part is
+      // below plan_tolerance, or, for the first step from the warm start, below kSqpStopStep.
+      if (r != Inner::kSmall && !(step_taken_ == 1.0 && last_len0_ <= (it == 0 ? kSqpStopStep : plan_step))) continue;
+      // At the goals: known from the line search's rollout of the accepted step, else a rollout.
+      bool at_goals = at_goals_;
+      if (!searched_) {
+        at_goals = true;
+        rollout(U, [&](int i, const lie::Vec6& c) { at_goals = at_goals && at_goal(i, c); });
+      }
+      if (at_goals && ball) {
+        ok = true;
+        break;
+      }
+      if (r == Inner::kSmall) break;
+    }
+    sqp_ = false;
+    return ok;
+  }
+
   /// U and Y of a warm start (missing or invalid stages: the greedy step's warm start, held over
   /// the stages; multipliers 0), projected on the chained boxes.
   void start_from(const HorizonSolution& warm, std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
@@ -440,6 +545,23 @@ class Horizon {
       if (k < warm.y.size() && warm.y[k].allFinite() && warm.y[k].norm() <= 1.0) Y[k] = warm.y[k];
     }
     project(U);
+  }
+
+  /// sum f_i + ybar_i^T c_i + mu/2 |c_i|^2 (SQP's line search).
+  /// Also notes whether every stage is at its tolerance there (at_goals_).
+  double lagrangian_merit(const std::vector<VecN>& U, const std::vector<lie::Vec6>& Ybar) {
+    double v = 0.0;
+    at_goals_ = true;
+    rollout(U, [&](int i, const lie::Vec6& c) {
+      v += Ybar[static_cast<std::size_t>(i)].dot(c) + 0.5 * p_.error_weight * c.squaredNorm() + smooth_value(U, i);
+      at_goals_ = at_goals_ && at_goal(i, c);
+    });
+    return v;
+  }
+  /// Stage i's pose error within its tolerance (stage 0: `tolerance`, the others plan_tolerance).
+  bool at_goal(int i, const lie::Vec6& c) const {
+    return c.cwiseQuotient(p_.weights).lpNorm<Eigen::Infinity>() <=
+           (i == 0 ? p_.tolerance : std::max(p_.plan_tolerance, p_.tolerance));
   }
 
   /// Phi(U) (exact) or its augmented form with multipliers Y.
@@ -472,6 +594,9 @@ class Horizon {
     lie::Mat6 Cx;            // dc / dxi_{i-1}
     lie::Vec6 dc;            // the step's linear change of c_i (forward), scaled to the step taken
     int held[model::kMaxVariables] = {};  // 0 free, 1 at its lower side, 2 at its upper side
+    // SQP mode (add_pose_constraint): the step's multiplier change nu = nk + Nk x (forward).
+    Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> Nk;
+    lie::Vec6 nk, nu = lie::Vec6::Zero();
   };
 
   const VecN& hist(const std::vector<VecN>& U, int i, int s) const {
@@ -629,7 +754,7 @@ class Horizon {
       lie::Vec6 log_arg;
       const lie::Vec6 e = error_of(i, st.kin.world_T_ee, &log_arg);
       const lie::Vec6 c = p_.weights.cwiseProduct(e);
-      phi_at_u_ += stage_merit(c, &Y, i) + smooth_value(U, i);
+      phi_at_u_ += stage_merit(c, sqp_ ? nullptr : &Y, i) + smooth_value(U, i);
       const lie::Mat6 E = p_.weights.asDiagonal() * lie::se3_right_jacobian_inv(log_arg);
       // c's Jacobian: in u (the greedy step's Jc) and in xi_{i-1}: T = base Exp(xi) Exp(V h) base_T_ee
       // = T Exp(Ad(T^-1 base) xi).
@@ -644,7 +769,12 @@ class Horizon {
       lie::Vec6 gc;
       double hc;  // the Hessian in c is hc I
       const bool quadratic = nzn <= 1.0 / kRho;
-      if (quadratic) {
+      if (sqp_) {
+        // SQP (sqp()): the Lagrangian f + y^T c + mu/2 |c|^2 with the multiplier estimate y; the
+        // constraint c + C d = 0 enters the recursion's free block (add_pose_constraint).
+        gc = Y[static_cast<std::size_t>(i)];
+        hc = 0.0;
+      } else if (quadratic) {
         gc = kRho * z;
         hc = kRho;
       } else {
@@ -668,7 +798,9 @@ class Horizon {
       st.L.topRightCorner(nxi_, n_).noalias() = hc * Cxr.transpose().lazyProduct(Cu);
       st.L.bottomLeftCorner(n_, nxi_) = st.L.topRightCorner(nxi_, n_).transpose();
       st.L.bottomRightCorner(n_, n_).noalias() = hc * Cu.transpose().lazyProduct(Cu);
-      st.gc = gc;
+      // The second-order terms' multiplier: in SQP mode y alone (the augmentation's own
+      // curvature rho c^T d2c is no part of the equality-constrained QP).
+      st.gc = sqp_ ? Y[static_cast<std::size_t>(i)] : gc;
       st.cols.resize(6, 6 + n_);
       st.cols.leftCols<6>() = (st.kin.world_T_ee.inverse() * base).adjoint();
       st.cols.rightCols(n_) = st.kin.J_body;
@@ -763,6 +895,71 @@ class Horizon {
     }
   }
 
+  /// SQP mode (sqp()): the stage's linearised pose constraint c + Ct x + Cf du_f = 0 (Ct: its
+  /// dependence on the state, through xi and the pinned inputs) in the free block, after the
+  /// unconstrained block's forward substitution (Qff = L L^T, V = L^-1 Qfx, v = L^-1 qf; with the
+  /// squared error term's mu C^T C in Qff, which vanishes where the constraint holds and makes Qff
+  /// positive definite where the Lagrangian's Hessian is on the constraint's null space). By the
+  /// Schur complement S = G^T G of the constraint, G = L^-1 Cf^T: the multiplier is
+  /// nu = S^-1 r(x), r = (Ct - G^T V) x + c - G^T v, the step du_f = -L^-T (V x + v + G nu), and the
+  /// cost-to-go gains 1/2 r^T S^-1 r = 1/2 |Wt x + w0|^2 (Wt = Ls^-1 (Ct - G^T V), S = Ls Ls^T).
+  /// Here Vt, v become V + G Ls^-T Wt, v + G Ls^-T w0 for the back substitution, and Qxx_, qx_ the
+  /// cost-to-go's; st.Nk, st.nk: nu = nk + Nk x (forward()). false: rank(Cf) < 6 (cond(S) > 1e12).
+  bool add_pose_constraint(Stage& st, const int* free_idx, int nf, const int* held_idx, int nh) {
+    const MatX& Lf = llt_.matrixLLT();
+    MatX& Vt = V_;
+    VecX& v = v_;
+    MatX& Qxx = Qxx_;
+    VecX& qx = qx_;
+    Eigen::Matrix<double, Eigen::Dynamic, 6, 0, model::kMaxVariables, 6> G(nf, 6);  // L^-1 Cf^T
+    for (int a = 0; a < nf; ++a) {
+      G.row(a) = st.Cu.col(free_idx[a]).transpose();
+      for (int b = 0; b < a; ++b) G.row(a) -= Lf(a, b) * G.row(b);
+      G.row(a) /= Lf(a, a);
+    }
+    const lie::Mat6 S = G.transpose().lazyProduct(G);
+    Eigen::LLT<lie::Mat6> ls(S);
+    if (ls.info() != Eigen::Success) return false;
+    const lie::Vec6 d = ls.matrixLLT().diagonal();
+    if (!(d.minCoeff() > 1e-6 * d.maxCoeff())) return false;
+    // Wt = Ct - G^T V: Ct's xi columns and the pinned inputs' columns.
+    auto& Wt = st.Nk;
+    Wt.setZero(6, nx_);
+    Wt.leftCols(nxi_) = Cx_r(st);
+    for (int a = 0; a < nh; ++a) {
+      const int j = held_idx[a];
+      for (int s = 1; s <= pin_slots_; ++s) Wt.col(slot(s, j)) += st.K(j, slot(s, j)) * st.Cu.col(j);
+    }
+    Wt.noalias() -= G.transpose().lazyProduct(Vt.transpose());
+    lie::Vec6& w0 = st.nk;
+    w0 = st.c;
+    w0.noalias() -= G.transpose() * v;
+    const lie::Mat6& Lm = ls.matrixLLT();  // lower triangle: Ls
+    // Ls^-1 by forward substitution on Wt's rows (contiguous: Wt is row-major).
+    for (int r = 0; r < 6; ++r) {
+      for (int k = 0; k < r; ++k) {
+        Wt.row(r) -= Lm(r, k) * Wt.row(k);
+        w0(r) -= Lm(r, k) * w0(k);
+      }
+      Wt.row(r) /= Lm(r, r);
+      w0(r) /= Lm(r, r);
+    }
+    // Qxx += Wt^T Wt (lower triangle), qx += Wt^T w0.
+    for (int c = 0; c < nx_; ++c) Qxx.col(c).tail(nx_ - c).noalias() += Wt.rightCols(nx_ - c).transpose() * Wt.col(c);
+    qx.noalias() += Wt.transpose() * w0;
+    for (int r = 5; r >= 0; --r) {  // Nk = Ls^-T Wt, nk = Ls^-T w0 by back substitution
+      for (int k = r + 1; k < 6; ++k) {
+        Wt.row(r) -= Lm(k, r) * Wt.row(k);
+        w0(r) -= Lm(k, r) * w0(k);
+      }
+      Wt.row(r) /= Lm(r, r);
+      w0(r) /= Lm(r, r);
+    }
+    Vt.noalias() += Wt.transpose().lazyProduct(G.transpose());
+    v.noalias() += G * w0;
+    return true;
+  }
+
   /// Riccati recursion for the Newton step with the held variables pinned to their (moving) side
   /// and `reg` added to every stage's input Hessian. false: a stage's reduced Hessian is not
   /// positive definite.
@@ -837,6 +1034,7 @@ class Horizon {
         }
       }
       st.k.setZero(n_);
+      if (sqp_ && nf < 6) return false;  // fewer free inputs than the pose constraint's rows
       if (nf > 0) {
         // Free block: Qff = L L^T, V = L^-1 Qfx, v = L^-1 qf; K_f = -L^-T V, k_f = -L^-T v and
         // the cost-to-go P = Qxx - V^T V, p = qx - V^T v.
@@ -870,6 +1068,7 @@ class Horizon {
           for (int c = 0; c < nx_; ++c) Qxx.col(c).tail(nx_ - c) -= Vt(c, a) * Vt.col(a).tail(nx_ - c);
           qx -= v(a) * Vt.col(a);
         }
+        if (sqp_ && !add_pose_constraint(st, free_idx, nf, held_idx, nh)) return false;
         for (int a = nf - 1; a >= 0; --a) {  // L^-T by back substitution
           for (int b = a + 1; b < nf; ++b) {
             Vt.col(a) -= Lf(b, a) * Vt.col(b);
@@ -896,6 +1095,10 @@ class Horizon {
       Stage& st = st_[static_cast<std::size_t>(i)];
       const VecX du = st.k + st.K * x;
       D[static_cast<std::size_t>(i)] = du;
+      if (sqp_) {
+        st.nu = st.nk;
+        st.nu.noalias() += st.Nk * x;
+      }
       st.dc.noalias() = Cx_r(st) * x.head(nxi_);
       st.dc.noalias() += st.Cu * du;
       VecX xn(nx_);
@@ -918,6 +1121,7 @@ class Horizon {
     while (iterations_ < p_.max_iterations) {
       ++iterations_;
       step_taken_ = 0.0;
+      searched_ = false;
       linearize(U, Y);
       gradient(G);
       double unorm = 0.0;
@@ -949,7 +1153,7 @@ class Horizon {
       // greedy over the runs 71.3 -> 67.6, --repeat 3). Every other iteration still tries them,
       // so the quadratic phase starts at most one iteration later.
       double reg = 0.0;
-      bool curvature = !gauss_newton_next && !curvature_failed_;
+      bool curvature = !gauss_newton_next && (!curvature_failed_ || sqp_);
       const bool tried_curvature = curvature;
       gauss_newton_next = false;
       for (int pass = 0; pass < kMaxHoldPasses; ++pass) {
@@ -958,6 +1162,7 @@ class Horizon {
             curvature = false;
             continue;
           }
+          if (sqp_) return Inner::kFailed;  // no shift: the AL iteration takes over (sqp())
           reg = reg == 0.0 ? std::max(p_.wp.minCoeff(), 1e-8) : 4.0 * reg;
           if (reg > 1e12) {
             failed_ = true;
@@ -993,8 +1198,20 @@ class Horizon {
       last_len_ = len;
       last_len0_ = D[0].lpNorm<Eigen::Infinity>();
       if (!std::isfinite(len)) {
-        failed_ = true;
+        failed_ = !sqp_;
         return Inner::kFailed;
+      }
+      double phi0 = phi_at_u_;  // the merit at U from linearize's kinematics
+      if (sqp_) {
+        // The augmented Lagrangian merit f + ybar^T c + mu/2 |c|^2 with the step's multipliers
+        // ybar = y + nu: G is its gradient at the old ones, so its slope is G . D + nu . dc.
+        ybar_.resize(static_cast<std::size_t>(M_));
+        for (int i = 0; i < M_; ++i) {
+          const Stage& st = st_[static_cast<std::size_t>(i)];
+          ybar_[static_cast<std::size_t>(i)] = Y[static_cast<std::size_t>(i)] + st.nu;
+          slope += st.nu.dot(st.dc);
+          phi0 += ybar_[static_cast<std::size_t>(i)].dot(st.c) - st.c.norm();
+        }
       }
       if (!(len > 1e-15 * (1.0 + unorm))) return Inner::kSmall;
       if (!(slope < 0.0)) return Inner::kStalled;
@@ -1013,15 +1230,13 @@ class Horizon {
         for (auto& d : D) d *= s;
         slope *= s;
       }
-      // The merit at U from linearize's kinematics (the same c_i as a rollout's, up to rounding).
-      const double phi0 = phi_at_u_;
       bool accepted = false;
       double alpha = 1.0;
       for (int k = 0; k < kMaxBacktracks && !accepted; ++k, alpha *= 0.5) {
         trial = U;
         for (int i = 0; i < M_; ++i) trial[static_cast<std::size_t>(i)] += alpha * D[static_cast<std::size_t>(i)];
         project(trial);
-        const double phi = merit(trial, &Y);
+        const double phi = sqp_ ? lagrangian_merit(trial, ybar_) : merit(trial, &Y);
         if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) accepted = true;
       }
       if (!accepted) {
@@ -1031,6 +1246,7 @@ class Horizon {
         continue;
       }
       U.swap(trial);
+      searched_ = true;
       step_taken_ = scale * 2.0 * alpha;  // (alpha was halved once more after acceptance)
       return Inner::kStepped;
     }
@@ -1051,6 +1267,10 @@ class Horizon {
   MatX PA_, PB_, P_, Qxx_, Qux_, Quu_, Qff_, V_, R_;
   VecX pv_, qx_, qu_, v_;
   Eigen::LLT<MatX> llt_;
+  bool sqp_ = false;                     // linearize / backward / forward in SQP mode (sqp())
+  std::vector<lie::Vec6> ybar_;          // SQP: the step's multipliers (inner())
+  bool at_goals_ = false;                // SQP: every stage at its tolerance at the last lagrangian_merit
+  bool searched_ = false;                // the last step was accepted by the line search
   int iterations_ = 0;
   double last_len_ = 0.0;
   double last_len0_ = 0.0;               // stage 0's part of it

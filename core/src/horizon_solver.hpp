@@ -56,6 +56,9 @@ struct HorizonProblem {
   /// On the pose errors of the stages after the first (0: `tolerance`); see horizon_solver.cpp.
   double plan_tolerance = 0.0;
   int max_iterations = 200;
+  /// Try SQP first where every stage's warm multiplier is inside the unit ball (horizon_solver.cpp
+  /// sqp()); false: the augmented Lagrangian iteration alone (tests compare the two).
+  bool sqp = true;
 
   int n() const { return static_cast<int>(wm.size()); }
   int horizon() const { return static_cast<int>(stages.size()); }
@@ -69,9 +72,11 @@ struct HorizonSolution {
 };
 
 /// Solves the lookahead problem from `warm` (u and y per stage; missing or wrongly sized entries
-/// are filled from the history). Method (horizon_solver.cpp): an augmented Lagrangian of the exact
-/// penalty on each stage's pose term, whose inner problems are solved by a projected Gauss-Newton
-/// iteration whose Newton systems are solved by a Riccati recursion over the stages.
+/// are filled from the history). Method (horizon_solver.cpp): where every stage is within reach of
+/// the warm start, SQP with each stage's pose as an equality constraint; else (or if that fails)
+/// an augmented Lagrangian of the exact penalty on each stage's pose term, whose inner problems are
+/// solved by a projected Gauss-Newton iteration; both solve their Newton systems by a Riccati
+/// recursion over the stages.
 /// `alternative`, if given, is a second warm start: the solve starts from the one of the two with
 /// the lower objective Phi (after projection on the chained boxes).
 HorizonSolution solve_horizon(const HorizonProblem& p, const HorizonSolution& warm,

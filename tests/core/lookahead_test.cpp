@@ -364,6 +364,58 @@ TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
   }
 }
 
+TEST(HorizonSolver, SqpFirstAndTheMultiplierMethodAloneFindTheSameOptimum) {
+  // Reachable goals (as above) with the planner's squared error term, every stage converged to the
+  // tolerance: the solve that tries SQP first (HorizonProblem::sqp, the default) and the augmented
+  // Lagrangian iteration alone agree,
+  // and from a warm start 1e-3 off the optimum with its multipliers (as a shifted plan is) SQP
+  // converges quadratically: in at most 3 iterations, where the multiplier method takes more.
+  for (const auto& [robot_name, lambda_j] : kSolverCases) {
+    const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
+    const auto m = robot_name == std::string_view("fixed") ? fixed_ur5e() : builtin(robot_name);
+    const optim::State start = bent_start(*m);
+    const int nb = m->num_base();
+    std::vector<lie::SE3> goals;
+    lie::SE3 base = start.world_T_base;
+    VecN u = start.u;
+    for (int i = 0; i < 4; ++i) {
+      const double t = 0.1 * (i + 1);
+      for (int j = 0; j < nb; ++j) u(j) = 0.3 * t * (j + 1);
+      for (int j = nb; j < m->num_variables(); ++j) u(j) = start.u(j) + 0.2 * t * t * std::cos(j);
+      goals.push_back(kinematics::step_fk(*m, base, u, 0.1));
+      base = kinematics::advance_base(*m, base, u.head(nb), 0.1);
+    }
+    HorizonProblem p = make_problem(m, start, goals, 0.1);
+    p.lambda_j = lambda_j;
+    p.error_weight = 1.0;
+    const auto first = optim::detail::solve_horizon(p, {});
+    HorizonProblem al = p;
+    al.sqp = false;
+    const auto alone = optim::detail::solve_horizon(al, {});
+    ASSERT_EQ(first.status, optim::StepStatus::kConverged) << robot << " alone: " << static_cast<int>(alone.status);
+    ASSERT_EQ(alone.status, optim::StepStatus::kConverged) << robot;
+    EXPECT_NEAR(optim::detail::horizon_objective(p, first.u), optim::detail::horizon_objective(p, alone.u), 1e-8)
+        << robot;
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      EXPECT_TRUE(testing::matrix_near(first.u[i], alone.u[i], 1e-5)) << robot << " stage " << i;
+      // The same multipliers: SQP's from its constraint elimination, the other's from its updates.
+      EXPECT_LE((first.y[i] - alone.y[i]).norm(), 1e-5 * (1.0 + alone.y[i].norm())) << robot << " stage " << i;
+    }
+    optim::detail::HorizonSolution warm = alone;
+    for (auto& ui : warm.u) ui.array() += 1e-3;
+    const auto from_sqp = optim::detail::solve_horizon(p, warm);
+    const auto from_al = optim::detail::solve_horizon(al, warm);
+    EXPECT_EQ(from_sqp.status, optim::StepStatus::kConverged) << robot;
+    EXPECT_EQ(from_al.status, optim::StepStatus::kConverged) << robot;
+    EXPECT_LE(from_sqp.iterations, 3) << robot;
+    EXPECT_LT(from_sqp.iterations, from_al.iterations) << robot;
+    for (std::size_t i = 0; i < goals.size(); ++i)
+      EXPECT_TRUE(testing::matrix_near(from_sqp.u[i], alone.u[i], 1e-5)) << robot << " stage " << i;
+    std::printf("%s: iterations cold %d (multiplier method alone %d), from 1e-3 off %d (%d)\n", robot.c_str(),
+                first.iterations, alone.iterations, from_sqp.iterations, from_al.iterations);
+  }
+}
+
 TEST(HorizonSolver, MatchesDenseReferenceOutOfReachWithChainedBoundsActive) {
   // The goal jumps 1.5 m sideways at stage 0 and stays: no stage can reach it, the joints' and the
   // base's acceleration and velocity bounds are active along the horizon.

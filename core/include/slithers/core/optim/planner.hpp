@@ -79,14 +79,17 @@
 /// far from the applied step as before (without it, following a plan to its end put joint jerks
 /// of 6-60 rad/s^3 into the last second of the paper paths at N = 10; with it <= 1.7, as
 /// mid-path). StepResult::horizon counts the known goals: it shrinks to 1 at a path's end.
-/// Solver (horizon_solver.cpp): an augmented Lagrangian of each stage's exact penalty (so a stage
-/// whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off) with
-/// one projected Gauss-Newton step per multiplier update, whose iterates satisfy every stage's
-/// chained box exactly (a sequential projection, stage by stage), and Newton steps by a Riccati
-/// recursion over the stages: linear in M, not a dense solve over M n variables. Cost
-/// (step_stats lookahead --repeat 3): at N = 10 the median step takes 0.16-0.41 ms on the paper
-/// paths, 23-49x the greedy step's in the same run (median over the runs 37.5x), p99 0.4-13 ms
-/// (issue 13's targets, <= 15x and p99 <= 1 ms, are not met yet).
+/// Solver (horizon_solver.cpp): where every stage of the warm start is within reach, SQP with
+/// each stage's pose as an equality constraint (quadratic convergence: 1-3 iterations a steady
+/// step); else, or where that fails, an augmented Lagrangian of each stage's exact penalty (so a
+/// stage whose goal is reachable ends exact, one that is not keeps the penalty's best trade-off)
+/// with one projected Gauss-Newton step per multiplier update. Both keep every iterate in every
+/// stage's chained box exactly (a sequential projection, stage by stage) and solve their Newton
+/// steps by a Riccati recursion over the stages: linear in M, not a dense solve over M n
+/// variables. Cost (step_stats lookahead --repeat 3): at N = 10 the median step takes
+/// 0.065-0.25 ms on the paper paths, 8.4-30x the greedy step's in the same run (median over the
+/// runs 16.4x), p99 0.17-13 ms (issue 13's targets, <= 15x and p99 <= 1 ms, are not met yet:
+/// the start transients' steps take 3-16 ms).
 
 #include <functional>
 #include <memory>
