@@ -357,13 +357,18 @@ constexpr int kMaxMultiplierReversals = 16;
 /// (step_stats lookahead, N = 10): converged SQP solves take 1-3 iterations on the paper runs'
 /// steady steps, up to 6 in their transients.
 constexpr int kSqpIterations = 8;
-/// An SQP solve ends after a full step (no backtracking) whose stage-0 part is at most this long
-/// (rad, m, rad/s, m/s) once every stage is at its tolerance: Newton's quadratic convergence
-/// leaves the next step ~1e-6 (measured on the paper runs' steady steps: stage-0 steps of
-/// 3.4e-5 followed by 4e-7, 3.3e-6 by 1.5e-8). The greedy step ends as soon as its pose is at
-/// the tolerance (sqp_common.hpp finished_at); with 1e-6 here instead, the second iteration that
-/// confirms it doubles the step time (step_stats lookahead: median ratio to greedy 27.7 ->
-/// 16.6), with the same RMSE to 5 digits and steady errors <= 4.4e-10 m (1e-14).
+/// An SQP solve's first step from its warm start (the shifted plan) ends it, once every stage is
+/// at its tolerance, if it was taken whole and its stage-0 part is at most this long (rad, m,
+/// rad/s, m/s); later steps must be below plan_tolerance, as in the multiplier method. From a
+/// converged plan Newton's quadratic convergence leaves the next step ~1e-6 (the paper runs'
+/// steady steps: stage-0 steps of 3.4e-5 followed by 4e-7, 3.3e-6 by 1.5e-8), and the greedy step
+/// ends as soon as its pose is at the tolerance (sqp_common.hpp finished_at). With plan_tolerance
+/// here too, the second iteration that confirms it nearly doubles the step time (step_stats
+/// lookahead --repeat 3, N = 10, both binaries in one session: median ratio to greedy 25.3 ->
+/// 16.4), with the same RMSE to 5 digits and steady errors <= 4.4e-10 m (<= 1.4e-13). At every
+/// iteration instead of the first only: 15.1, but from a cold start the plan then stops up to
+/// 4e-5 rad from the optimum (tests/core/lookahead_test.cpp, the dense reference and the
+/// one-stage horizon against the greedy step, 1e-5).
 constexpr double kSqpStopStep = 1e-4;
 
 class Horizon {
