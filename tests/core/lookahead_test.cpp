@@ -328,23 +328,29 @@ struct SolverCase {
 constexpr SolverCase kSolverCases[] = {{"husky_ur5e_limits", 0.0}, {"holonomic_ur5e_limits", 0.0}, {"fixed", 0.0},
                                        {"husky_ur5e", 0.0},        {"holonomic_ur5e", 0.0},        {"holonomic_ur5e_limits", 1e-4}};
 
+/// Four goals 0.1 s apart: the forward kinematics of a slow smooth motion from `start` (within
+/// every bound), so each is reachable.
+std::vector<lie::SE3> reachable_goals(const model::RobotModel& m, const optim::State& start) {
+  const int nb = m.num_base();
+  std::vector<lie::SE3> goals;
+  lie::SE3 base = start.world_T_base;
+  VecN u = start.u;
+  for (int i = 0; i < 4; ++i) {
+    const double t = 0.1 * (i + 1);
+    for (int j = 0; j < nb; ++j) u(j) = 0.3 * t * (j + 1);
+    for (int j = nb; j < m.num_variables(); ++j) u(j) = start.u(j) + 0.2 * t * t * std::cos(j);
+    goals.push_back(kinematics::step_fk(m, base, u, 0.1));
+    base = kinematics::advance_base(m, base, u.head(nb), 0.1);
+  }
+  return goals;
+}
+
 TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
   for (const auto& [robot_name, lambda_j] : kSolverCases) {
     const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
     const auto m = robot == "fixed" ? fixed_ur5e() : builtin(robot_name);
     const optim::State start = bent_start(*m);
-    const int nb = m->num_base();
-    // Goals: the forward kinematics of a slow smooth motion (within every bound): reachable.
-    std::vector<lie::SE3> goals;
-    lie::SE3 base = start.world_T_base;
-    VecN u = start.u;
-    for (int i = 0; i < 4; ++i) {
-      const double t = 0.1 * (i + 1);
-      for (int j = 0; j < nb; ++j) u(j) = 0.3 * t * (j + 1);
-      for (int j = nb; j < m->num_variables(); ++j) u(j) = start.u(j) + 0.2 * t * t * std::cos(j);
-      goals.push_back(kinematics::step_fk(*m, base, u, 0.1));
-      base = kinematics::advance_base(*m, base, u.head(nb), 0.1);
-    }
+    const std::vector<lie::SE3> goals = reachable_goals(*m, start);
     for (int M : {2, 4}) {
       HorizonProblem p = make_problem(m, start, std::vector<lie::SE3>(goals.begin(), goals.begin() + M), 0.1);
       p.lambda_j = lambda_j;
@@ -355,7 +361,7 @@ TEST(HorizonSolver, MatchesDenseReferenceWhereReachable) {
       EXPECT_LE(ref.violation(sol.u), 1e-12) << robot << " M " << M;
       // Fixed base, M = 4: the objectives differ by 1.25e-8 (of 1.9e-4), the same with the solver
       // before its state lost the base pose block; the plans agree to 1e-5 below.
-      const double objective_tol = nb == 0 ? 5e-8 : 1e-8;
+      const double objective_tol = m->num_base() == 0 ? 5e-8 : 1e-8;
       EXPECT_NEAR(optim::detail::horizon_objective(p, sol.u), ref.exact(dense), objective_tol) << robot << " M " << M;
       for (int i = 0; i < M; ++i)
         EXPECT_TRUE(testing::matrix_near(sol.u[static_cast<std::size_t>(i)], dense[static_cast<std::size_t>(i)], 1e-5))
@@ -374,17 +380,7 @@ TEST(HorizonSolver, SqpFirstAndTheMultiplierMethodAloneFindTheSameOptimum) {
     const std::string robot = std::string(robot_name) + (lambda_j > 0.0 ? " with jerk" : "");
     const auto m = robot_name == std::string_view("fixed") ? fixed_ur5e() : builtin(robot_name);
     const optim::State start = bent_start(*m);
-    const int nb = m->num_base();
-    std::vector<lie::SE3> goals;
-    lie::SE3 base = start.world_T_base;
-    VecN u = start.u;
-    for (int i = 0; i < 4; ++i) {
-      const double t = 0.1 * (i + 1);
-      for (int j = 0; j < nb; ++j) u(j) = 0.3 * t * (j + 1);
-      for (int j = nb; j < m->num_variables(); ++j) u(j) = start.u(j) + 0.2 * t * t * std::cos(j);
-      goals.push_back(kinematics::step_fk(*m, base, u, 0.1));
-      base = kinematics::advance_base(*m, base, u.head(nb), 0.1);
-    }
+    const std::vector<lie::SE3> goals = reachable_goals(*m, start);
     HorizonProblem p = make_problem(m, start, goals, 0.1);
     p.lambda_j = lambda_j;
     p.error_weight = 1.0;
