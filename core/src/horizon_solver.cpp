@@ -368,7 +368,11 @@ constexpr int kSqpIterations = 8;
 /// 16.4), with the same RMSE to 5 digits and steady errors <= 4.4e-10 m (<= 1.4e-13). At every
 /// iteration instead of the first only: 15.1, but from a cold start the plan then stops up to
 /// 4e-5 rad from the optimum (tests/core/lookahead_test.cpp, the dense reference and the
-/// one-stage horizon against the greedy step, 1e-5).
+/// one-stage horizon against the greedy step, 1e-5); at every iteration of the solves warm-started
+/// from a converged plan only (an `alternative` given): 14.6 against 16.7, but the
+/// differential-drive jump path's step 69 then ran the multiplier method to max_iterations
+/// (25 ms; Lookahead.TenStepsCutTheErrorAtJumps) and the differential-drive sine's start
+/// transient took a step of 8.4 ms (p99 1.3 ms before).
 constexpr double kSqpStopStep = 1e-4;
 
 class Horizon {
