@@ -387,6 +387,7 @@ class Horizon {
         nh_(history_blocks(p)),
         nx_(nxi_ + std::min(nh_, 2) * n_ + (nh_ == 3 ? n_ - nb_ : 0)),
         nz_(nx_ + n_),
+        plan_step_(std::max(p.plan_tolerance, p.tolerance)),
         st_(static_cast<std::size_t>(M_)) {}
 
   /// How many earlier stages the state x_i carries (du_{i-1}, du_{i-2}, du_{i-3} of the joints):
@@ -435,8 +436,8 @@ class Horizon {
       }
     }
     const double cscale = kRho * p_.tolerance * p_.weights.minCoeff();
-    const double plan_scale = kRho * std::max(p_.plan_tolerance, p_.tolerance) * p_.weights.minCoeff();
-    const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
+    const double plan_scale = kRho * plan_step_ * p_.weights.minCoeff();
+    const double plan_step = plan_step_;
     // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
     // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
     int stalls = 0;
@@ -508,7 +509,6 @@ class Horizon {
   bool sqp(std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
     sqp_ = true;
     bool ok = false;
-    const double plan_step = std::max(p_.plan_tolerance, p_.tolerance);
     for (int it = 0; it < kSqpIterations && iterations_ < p_.max_iterations; ++it) {
       const Inner r = inner(U, Y, kInnerStep);
       // A step cut to the trust radius: the goals are far from this warm start, the regime the
@@ -523,7 +523,7 @@ class Horizon {
       if (!ball && it >= 1) break;
       // Converged once every stage is at its tolerance after a full step whose stage-0 part is
       // below plan_tolerance, or, for the first step from the warm start, below kSqpStopStep.
-      if (r != Inner::kSmall && !(step_taken_ == 1.0 && last_len0_ <= (it == 0 ? kSqpStopStep : plan_step))) continue;
+      if (r != Inner::kSmall && !(step_taken_ == 1.0 && last_len0_ <= (it == 0 ? kSqpStopStep : plan_step_))) continue;
       // At the goals: known from the line search's rollout of the accepted step, else a rollout.
       bool at_goals = at_goals_;
       if (!searched_) {
@@ -570,7 +570,7 @@ class Horizon {
   /// Stage i's pose error within its tolerance (stage 0: `tolerance`, the others plan_tolerance).
   bool at_goal(int i, const lie::Vec6& c) const {
     return c.cwiseQuotient(p_.weights).lpNorm<Eigen::Infinity>() <=
-           (i == 0 ? p_.tolerance : std::max(p_.plan_tolerance, p_.tolerance));
+           (i == 0 ? p_.tolerance : plan_step_);
   }
 
   /// Phi(U) (exact) or its augmented form with multipliers Y.
@@ -1270,6 +1270,8 @@ class Horizon {
   /// has only these nxi_ = 3 components (0 with a fixed base).
   static constexpr int kXi0 = 2;
   const int n_, nb_, nxi_, M_, nh_, nx_, nz_;
+  /// The pose-error tolerance of the stages after the first (plan_tolerance, at least tolerance).
+  const double plan_step_;
   /// History slots a pinned side reads (u_{i-1}, and u_{i-2} where the state holds it).
   const int pin_slots_ = std::min(nh_, 2);
   std::vector<Stage> st_;
