@@ -38,7 +38,15 @@
 //    their slowest steps 14.0 -> 4.7 ms and 7.2 -> 5.7 ms; on the random robots at N = 10
 //    (step_stats random --lookahead 10) 91.32 % of the steps after 1 s converged (91.48 %),
 //    median step 355 -> 254 us, p99 5.2 -> 4.5 ms, steps at max_iterations 20 -> 11. At N = 3
-//    and 5 the median ratio is 6.6 and 11.1 (11.5 and 18.3 before). Tried and left: a larger
+//    and 5 the median ratio is 6.6 and 11.1 (11.5 and 18.3 before). A later SQP iteration ends
+//    the solve once two full Newton steps on the same held sets show quadratic convergence and
+//    predict a next step below plan_tolerance (kSqpContraction): on the horizontal helices a
+//    steady step's steps run ~1.8e-3, 2.7e-5, 6e-9, and the third only confirmed the second.
+//    Measured (the same A/B, 2026-12-25, with kMaxFlatUpdates): median ratio 17.1-17.4 -> 15.0-15.3
+//    (8.6-23.2 per paper run), 6.8 -> 4.7 at N = 3, 11.3 -> 7.9 at N = 5; paper RMSE to 5 digits
+//    the same, the differential-drive jump's RMSE ratio 0.470 -> 0.441; random robots at N = 10
+//    91.32 -> 91.12 % converged after 1 s, median step 260 -> 185 us, steps at max_iterations
+//    11 -> 8. Tried and left: a larger
 //    augmentation (rho C^T C with rho = 10, 100 in place of mu = 1; the QP's solution is the
 //    same, but more iterations: median ratio 24.1, 30.2); the exact Phi with an SQP slope (the
 //    Maratos rejections above); after a failed SQP solve, the multiplier method from the SQP's
@@ -353,6 +361,18 @@ constexpr int kMaxStalls = 3;
 /// plan_scale, that step still at the cap, as at 32: two-cycles that end by themselves are
 /// common in the random robots' differential-drive transients, and that one is irregular.
 constexpr int kMaxMultiplierReversals = 16;
+/// Multiplier updates in a row that neither move stage 0 (its step below plan_tolerance) nor halve
+/// |c_0|, stage 0 short of its tolerance with its multiplier inside the unit ball, end the solve.
+/// Within reach, an update shrinks stage 0's error once the Newton steps follow it; where stage 0
+/// stays put instead, the steps are stuck in later stages and its multiplier creeps by rho |c_0|
+/// an update. Found on the differential-drive jump path (step 69) once the quadratic stop
+/// (kSqpContraction) changed the plans before it: |c_0| = 2.2e-6 (7e-8 m) for 200 iterations,
+/// its multiplier +2e-3 each, while stages 8-9 alternated a rejected 0.19 step and a 6e-4 one,
+/// their multipliers swinging by ~0.9 (25 ms, max_iterations). With this: best effort at 6e-8 m in 11
+/// iterations (1.3 ms). Without the test that stage 0 does not move, a cold start's first
+/// step (the horizontal helix's: |c_0| ~ 1e-4 for 10 updates while its steps are ~2e-2) stopped
+/// at 4e-6 m.
+constexpr int kMaxFlatUpdates = 10;
 /// SQP iterations (sqp()) before the augmented Lagrangian iteration takes over. Measured
 /// (step_stats lookahead, N = 10): converged SQP solves take 1-3 iterations on the paper runs'
 /// steady steps, up to 6 in their transients.
@@ -374,6 +394,14 @@ constexpr int kSqpIterations = 8;
 /// (25 ms; Lookahead.TenStepsCutTheErrorAtJumps) and the differential-drive sine's start
 /// transient took a step of 8.4 ms (p99 1.3 ms before).
 constexpr double kSqpStopStep = 1e-4;
+/// sqp()'s quadratic stop: a full Newton step (second-order terms in, the held sets of the step
+/// before) at most this fraction of the full Newton step before it counts as quadratic
+/// convergence, len_k ~ C len_{k-1}^2, and ends the solve, every stage at its tolerance, where
+/// the next step it predicts, C len_k^2 = len_k^3 / len_{k-1}^2, is below plan_tolerance. A
+/// linearly converging iteration (a Gauss-Newton step, a held set that changed) is never taken
+/// for quadratic: its rate r <= 0.1 would predict r^2 len_k where r len_k comes. Measured: see the
+/// notes at the top (SQP first).
+constexpr double kSqpContraction = 0.1;
 
 class Horizon {
  public:
@@ -441,6 +469,8 @@ class Horizon {
     // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
     // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
     int stalls = 0;
+    int flat = 0;              // updates since |c_0| last halved, stage 0 within reach
+    double c0_flat = 0.0;      // |c_0| when they began
     while (!done && iterations_ < p_.max_iterations && !failed_) {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
@@ -479,6 +509,15 @@ class Horizon {
       const bool small = r != Inner::kStepped || (plan_scale > cscale && last_len0_ <= plan_step);
       if (dy0 <= cscale && dy <= plan_scale && small) break;
       if (reversals0_ > kMaxMultiplierReversals && st_[0].c.norm() > std::max(cscale, 0.5 * c0_at_reversal_)) break;
+      // Stage 0 within reach (its multiplier inside the ball), not moving, and |c_0| not halving:
+      // see kMaxFlatUpdates.
+      const double c0 = st_[0].c.norm();
+      if (Y[0].norm() < 1.0 && step_taken_ * last_len0_ <= plan_step && !at_goal(0, st_[0].c) && c0 > 0.5 * c0_flat) {
+        if (++flat >= kMaxFlatUpdates) break;
+      } else {
+        flat = 0;
+        c0_flat = c0;
+      }
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
     rollout(U, [&](int i, const lie::Vec6& c) {
@@ -509,8 +548,16 @@ class Horizon {
   bool sqp(std::vector<VecN>& U, std::vector<lie::Vec6>& Y) {
     sqp_ = true;
     bool ok = false;
+    double prev_len = 0.0;        // the last full Newton step's length (0: none)
     for (int it = 0; it < kSqpIterations && iterations_ < p_.max_iterations; ++it) {
       const Inner r = inner(U, Y, kInnerStep);
+      // Quadratic convergence seen: two full Newton steps in a row on the same held sets, the
+      // second at most kSqpContraction of the first; then the next step is ~ C len^2 with
+      // C = len / prev_len^2, and the stop below takes the predicted one against plan_tolerance.
+      const bool newton = step_taken_ == 1.0 && last_exact_;
+      const bool quadratic = newton && held_same_ && prev_len > 0.0 && last_len_ <= kSqpContraction * prev_len &&
+                             last_len_ * (last_len_ / prev_len) * (last_len_ / prev_len) <= plan_step_;
+      prev_len = newton ? last_len_ : 0.0;
       // A step cut to the trust radius: the goals are far from this warm start, the regime the
       // augmented Lagrangian iteration is built for (a stage may well be out of reach).
       if (r == Inner::kFailed || r == Inner::kStalled || last_len_ > kTrustRadius) break;
@@ -522,8 +569,10 @@ class Horizon {
       }
       if (!ball && it >= 1) break;
       // Converged once every stage is at its tolerance after a full step whose stage-0 part is
-      // below plan_tolerance, or, for the first step from the warm start, below kSqpStopStep.
-      if (r != Inner::kSmall && !(step_taken_ == 1.0 && last_len0_ <= (it == 0 ? kSqpStopStep : plan_step_))) continue;
+      // below plan_tolerance, or, for the first step from the warm start, below kSqpStopStep, or
+      // one that shows quadratic convergence (kSqpContraction).
+      if (r != Inner::kSmall && !(step_taken_ == 1.0 && (last_len0_ <= (it == 0 ? kSqpStopStep : plan_step_) || quadratic)))
+        continue;
       // At the goals: known from the line search's rollout of the accepted step, else a rollout.
       bool at_goals = at_goals_;
       if (!searched_) {
@@ -603,6 +652,7 @@ class Horizon {
     lie::Mat6 Cx;            // dc / dxi_{i-1}
     lie::Vec6 dc;            // the step's linear change of c_i (forward), scaled to the step taken
     int held[model::kMaxVariables] = {};  // 0 free, 1 at its lower side, 2 at its upper side
+    int last_held[model::kMaxVariables] = {};  // held of the previous step (inner())
     // SQP mode (add_pose_constraint): the step's multiplier change nu = nk + Nk x (forward).
     Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> Nk;
     lie::Vec6 nk, nu = lie::Vec6::Zero();
@@ -1199,6 +1249,17 @@ class Horizon {
         }
         if (!more) break;
       }
+      // The step's model for sqp()'s quadratic stop: the second-order terms in, the held sets
+      // those of the previous step.
+      last_exact_ = curvature;
+      held_same_ = true;
+      for (int i = 0; i < M_; ++i) {
+        Stage& st = st_[static_cast<std::size_t>(i)];
+        for (int j = 0; j < n_; ++j) {
+          held_same_ = held_same_ && st.held[j] == st.last_held[j];
+          st.last_held[j] = st.held[j];
+        }
+      }
       double len = 0.0, slope = 0.0;
       for (int i = 0; i < M_; ++i) {
         len = std::max(len, D[static_cast<std::size_t>(i)].lpNorm<Eigen::Infinity>());
@@ -1285,6 +1346,8 @@ class Horizon {
   int iterations_ = 0;
   double last_len_ = 0.0;
   double last_len0_ = 0.0;               // stage 0's part of it
+  bool last_exact_ = false;              // the last step's model had the second-order terms
+  bool held_same_ = false;               // its held sets were the previous step's
   double phi_at_u_ = 0.0;                // the augmented merit at U (linearize)
   double step_taken_ = 0.0;              // fraction of the last forward()'s step taken
   bool failed_ = false;

@@ -24,7 +24,7 @@
 // differential-drive cases: 71.9 %): the greedy plan resolves the redundancy (base + arm, or 7 joints) by its own motion and
 // posture terms, not as the generating trajectory does, and its posture later meets a joint
 // limit that the generator's never reaches (the misses do not fall after 3 s). Lookahead 10
-// gives 91.5 %.
+// gives 91.1 % (step_stats random --lookahead 10).
 // Tried and left, same 60 cases. 2026-12-23: lambda_e = 100 turns 96 of the 100 misses with no
 // bound active into misses at a bound (86.95 % overall; they are where the exact penalty
 // prefers a residual to following the goal into an ill-conditioned posture); the singularity

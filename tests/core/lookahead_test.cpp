@@ -407,8 +407,20 @@ TEST(HorizonSolver, SqpFirstAndTheMultiplierMethodAloneFindTheSameOptimum) {
     EXPECT_LT(from_sqp.iterations, from_al.iterations) << robot;
     for (std::size_t i = 0; i < goals.size(); ++i)
       EXPECT_TRUE(testing::matrix_near(from_sqp.u[i], alone.u[i], 1e-5)) << robot << " stage " << i;
-    std::printf("%s: iterations cold %d (multiplier method alone %d), from 1e-3 off %d (%d)\n", robot.c_str(),
-                first.iterations, alone.iterations, from_sqp.iterations, from_al.iterations);
+    // With the planner's plan tolerance for the later stages (1e-6, planner.cpp), the solve stops
+    // once two full Newton steps show quadratic convergence (horizon_solver.cpp sqp()): the second
+    // step ~3e-5 after ~1e-3 predicts a third of ~1e-9, so it ends after 2 (3 when it waited for
+    // a step below 1e-6), at the same optimum.
+    HorizonProblem planner_tol = p;
+    planner_tol.plan_tolerance = 1e-6;
+    const auto quadratic = optim::detail::solve_horizon(planner_tol, warm);
+    EXPECT_EQ(quadratic.status, optim::StepStatus::kConverged) << robot;
+    EXPECT_LE(quadratic.iterations, 2) << robot;
+    for (std::size_t i = 0; i < goals.size(); ++i)
+      EXPECT_TRUE(testing::matrix_near(quadratic.u[i], alone.u[i], 1e-6)) << robot << " stage " << i;
+    std::printf("%s: iterations cold %d (multiplier method alone %d), from 1e-3 off %d (%d), at plan tolerance 1e-6 %d\n",
+                robot.c_str(), first.iterations, alone.iterations, from_sqp.iterations, from_al.iterations,
+                quadratic.iterations);
   }
 }
 
