@@ -169,23 +169,16 @@
 //    whenever the inner step is converged and |c_0| fell by less than 4x fixes those 8, but on
 //    the random robots at N = 10 90.96 % converge (91.38 %), and the jump's RMSE ratio rises
 //    0.44 -> 0.48: left.
-//    Found and left (2026-12-24, random robots, N = 10): the hold pass below tests a free
-//    variable's step against 0, but a rate-bound side moves with the stages before (the pin's
-//    derivatives), so a variable at a side that rises faster than its step is still pushed by
-//    the projection, at first order: the merit rises along a descent direction and the solve
-//    stops after kMaxStalls with stage 0 up to 5e-5 from a reachable goal (264 steps after 1 s
-//    end best-effort with no bound active at stage 0). Testing the step against the side's own
-//    motion, with an epsilon-active set (1e-5 relative instead of 1e-12; Bertsekas 1982):
-//    converged after 1 s 91.7 -> 95.7 % (1e-12: 93.3 %), the jump's RMSE ratios 0.44 / 0.50 ->
-//    0.42 / 0.46 and the holonomic sprint's 0.016 -> 0.003-0.005, the paper runs unchanged. Left
-//    because the solves those stalls used to end early now run on: a stage in the norm's linear
-//    region converges linearly, and the jump and sprint tests get steps at the 200-iteration
-//    cap (the holonomic jump: steps 22, 62; the sprint: 22 differential drive, 18 holonomic).
-//    Stops for a flat |c_0| (stage 0 out of reach, |c_0| within 1e-3 over 10 iterations) and a
-//    creeping one (within 0.5x over 10, steps below 1e-6) end all but one: the holonomic
-//    sprint's step 18, where stage 0 is within 1e-8 of its goal and moves ~1e-4 per iteration
-//    in its null space while a later stage's best-effort trade-off drifts. The way on: a faster
-//    method for stages in the linear region (the transients above), then this fix.
+//    Found 2026-12-24, taken 2026-12-25 (random robots, N = 10): the hold pass below tested a
+//    free variable's step against 0, but a rate-bound side moves with the stages before, so a
+//    variable at a side that rose faster than its step was still pushed by the projection; the
+//    step is now tested against the side's own motion, with an epsilon-active set (kActiveSet,
+//    with its figures). Left then because the solves those stalls used to end early ran on to
+//    the 200-iteration cap on the jump and sprint paths; kMaxFlatUpdates (stage 0 within reach,
+//    neither moving nor converging) ends them now. Still slow: a stage far out of reach converges
+//    linearly (its line search at 0.5 every iteration), and stage 0, at its goal, moves on in its
+//    null space until its step is below plan_tolerance (the holonomic jump's step 53: 184
+//    iterations, 21 ms). The way on: a faster method for stages in the linear region.
 //    Found and left (2026-12-24, step_stats lookahead, N = 10): in a steady step the new last
 //    stage starts in the norm's linear region (its extrapolated warm start ~1e-4 m off, |c| ~
 //    3e-3 > 1/rho), where the majoriser's curvature 1/|z| < rho lets its first step stop at |c|
@@ -373,6 +366,23 @@ constexpr int kMaxMultiplierReversals = 16;
 /// step (the horizontal helix's: |c_0| ~ 1e-4 for 10 updates while its steps are ~2e-2) stopped
 /// at 4e-6 m.
 constexpr int kMaxFlatUpdates = 10;
+/// The epsilon-active set of the projected Newton step (Bertsekas 1982), relative to 1 + |u|: a
+/// variable this close to a side of its box, with the gradient (or, in the hold pass, its step
+/// against the side's own motion) pushing out, is held at that side. At 1e-12 (an exact active
+/// set), with the hold pass testing the step against 0 rather than the side's motion, a
+/// variable at a rate-bound side that rose faster than its step was still cut by the
+/// projection, at first order: the merit rose along a descent direction and the solve stopped
+/// after kMaxStalls, stage 0 up to 5e-5 from a reachable goal (264 steps of the random robots
+/// after 1 s ended best effort with no bound active at stage 0). Measured (2026-12-25, N = 10):
+/// random robots (step_stats random --lookahead 10) converged after 1 s 91.12 -> 93.79 % with
+/// the side's motion, 95.75 % with 1e-5 as well, steps at max_iterations 8 -> 6; step_stats
+/// lookahead: the paper runs the same, the jump's RMSE ratio to greedy 0.441 -> 0.417
+/// (differential drive; largest error 0.478 -> 0.389 m) and 0.496 -> 0.463 (holonomic), the
+/// sprint's 0.083 -> 0.071 and 0.014 -> 0.006. The cost: the solves those false stalls ended
+/// early now run on where a stage far out of reach converges linearly (line search at 0.5
+/// every iteration, stage 0 at its goal and moving in its null space), so the limit paths'
+/// slowest steps are 7-21 ms (4.1-5.8 ms before).
+constexpr double kActiveSet = 1e-5;
 /// SQP iterations (sqp()) before the augmented Lagrangian iteration takes over. Measured
 /// (step_stats lookahead, N = 10): converged SQP solves take 1-3 iterations on the paper runs'
 /// steady steps, up to 6 in their transients.
@@ -1190,7 +1200,7 @@ class Horizon {
         const VecN& g = G[static_cast<std::size_t>(i)];
         unorm = std::max(unorm, u.lpNorm<Eigen::Infinity>());
         for (int j = 0; j < n_; ++j) {
-          const double tol = 1e-12 * (1.0 + std::abs(u(j)));
+          const double tol = kActiveSet * (1.0 + std::abs(u(j)));
           if (st.box.upper(j) - st.box.lower(j) <= 0.0 || (u(j) <= st.box.lower(j) + tol && g(j) > 0.0))
             st.held[j] = 1;
           else if (u(j) >= st.box.upper(j) - tol && g(j) < 0.0)
@@ -1237,11 +1247,19 @@ class Horizon {
           const VecN& d = D[static_cast<std::size_t>(i)];
           for (int j = 0; j < n_; ++j) {
             if (st.held[j] != 0) continue;
-            const double tol = 1e-12 * (1.0 + std::abs(u(j)));
-            if (u(j) <= st.box.lower(j) + tol && d(j) < 0.0) {
+            // Against the side's own motion under the step: a side of a rate bound moves with the
+            // same variable at the two stages before (StepBox's derivatives).
+            const double tol = kActiveSet * (1.0 + std::abs(u(j)));
+            double mlo = 0.0, mhi = 0.0;
+            if (i >= 1) {
+              const double d1 = D[static_cast<std::size_t>(i - 1)](j), d2 = i >= 2 ? D[static_cast<std::size_t>(i - 2)](j) : 0.0;
+              mlo = st.box.dlower1(j) * d1 + st.box.dlower2(j) * d2;
+              mhi = st.box.dupper1(j) * d1 + st.box.dupper2(j) * d2;
+            }
+            if (u(j) <= st.box.lower(j) + tol && d(j) < mlo) {
               st.held[j] = 1;
               more = true;
-            } else if (u(j) >= st.box.upper(j) - tol && d(j) > 0.0) {
+            } else if (u(j) >= st.box.upper(j) - tol && d(j) > mhi) {
               st.held[j] = 2;
               more = true;
             }

@@ -45,6 +45,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -187,6 +188,38 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
       ASSERT_EQ(a[k].iterations, b[k].iterations) << c.description << " step " << k;
     }
   }
+}
+
+// Lookahead 10 on the same cases: after the first second most steps converge, and one that does
+// not mostly ends at a bound of its box. Measured (the 30 cases here, 3780 steps after 1 s):
+// 94.7 % converged, 63 steps short of their goal with no bound active; 89.6 % and 143 when the
+// horizon solver's hold pass tested a free variable's step against 0 instead of its side's own
+// motion under the step, with an exact active set (horizon_solver.cpp kActiveSet: the
+// projection then cut steps that the Newton system took as free, and the solve stopped on
+// false stalls short of reachable goals). Issue 13 asks for 99.9 % and a bound on every miss.
+TEST(RandomRobots, LookaheadStepsShortOfTheirGoalCarryABound) {
+  int after_1s = 0, converged = 0, unexplained = 0;
+  for (const auto& c : all_cases()) {
+    optim::PlannerOptions opt;
+    opt.dt = c.dt;
+    opt.posture = c.posture;
+    opt.lookahead = 10;
+    const auto steps = optim::plan_all(c.model, c.path, opt, c.start);
+    ASSERT_TRUE(steps.ok()) << c.description;
+    for (const auto& s : *steps) {
+      EXPECT_NE(s.status, optim::StepStatus::kFailed) << c.description << " step " << s.step;
+      if (s.t < 1.0) continue;
+      ++after_1s;
+      if (s.status == optim::StepStatus::kConverged)
+        ++converged;
+      else if (s.active_bounds.empty())
+        ++unexplained;
+    }
+  }
+  std::printf("lookahead 10, %d steps after 1 s: %.2f %% converged, %d short of the goal with no bound active\n",
+              after_1s, 100.0 * converged / after_1s, unexplained);
+  EXPECT_GE(converged, after_1s * 93 / 100);
+  EXPECT_LE(unexplained, after_1s / 50);
 }
 
 // The twelve paper runs (PAPER.md: both robots, three paths, dt 0.1 and 0.2) with the default
