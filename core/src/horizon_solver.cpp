@@ -179,6 +179,21 @@
 //    linearly (its line search at 0.5 every iteration), and stage 0, at its goal, moves on in its
 //    null space until its step is below plan_tolerance (the holonomic jump's step 53: 184
 //    iterations, 21 ms). The way on: a faster method for stages in the linear region.
+//    Tried and left (2026-12-25): SQP for the start transients too, the stages whose warm
+//    multiplier is on the sphere on the exact penalty's smooth branch ||c|| (its Gauss-Newton
+//    Hessian (I - c^ c^T) / |c| + mu, or the majoriser I / |c| + mu) and the others as
+//    constraints, falling back where such a stage comes within 1e-3 of its goal: the paper
+//    runs' transient steps the same 10-15 ms (step_stats lookahead). Their Newton steps are
+//    1-25 rad long (the second-order pass indefinite, Gauss-Newton) and the line search takes
+//    0.4-5 % of them, so SQP gives up at the trust radius after one iteration, or, allowed
+//    past it, runs its 20-30 iterations without converging. Those transient steps (the
+//    holonomic vertical helix's steps 0-2: stage 0 0.5-1 m out of reach, |c_0| the same to 4
+//    digits for 200 iterations while the step, 2-6 rad, is cut to 1-2 % and points back the
+//    next iteration) would end at a stop for a flat |c_0| with stage 0 out of reach (within
+//    1e-3 over 10 updates): paper runs' slowest steps 11-16 -> 1.2-10.8 ms, p99 at most 1 ms in
+//    7 of the 12 runs (6), but RMSE ratios to greedy 0.918 -> 0.923, 0.893 -> 0.896, 0.961 ->
+//    0.973 (holonomic vertical helix and sine at dt 0.1, sine at 0.2) and the random robots at
+//    N = 10 95.75 -> 95.22 % converged; at 1e-4, 95.21 %: left.
 //    Found and left (2026-12-24, step_stats lookahead, N = 10): in a steady step the new last
 //    stage starts in the norm's linear region (its extrapolated warm start ~1e-4 m off, |c| ~
 //    3e-3 > 1/rho), where the majoriser's curvature 1/|z| < rho lets its first step stop at |c|
