@@ -45,8 +45,9 @@ class StepReasons {
   /// step it happened at, and the steady-state count.
   void print(std::ostream& out) const;
 
-  /// One step's reason: "at bounds: base_v:velocity:upper;..." / "out of reach (no bound
-  /// active)" (or "" when converged), and "start outside bounds: ..." when it applies.
+  /// One step's reason: "at bounds: base_v:velocity:upper;..." / "near a singularity (no bound
+  /// active)" (singular_value_ratio below optim::kNearSingularRatio) / "out of reach (no bound
+  /// active)", or "" when converged.
   static std::string reason(const optim::StepResult& step, const model::RobotModel& model);
 
  private:

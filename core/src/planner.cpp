@@ -302,6 +302,11 @@ struct StepPlanner::Impl {
     }
     r.start_outside = std::move(pending_excess);
     pending_excess.clear();
+    if (r.status != StepStatus::kConverged) {
+      kinematics::StepKinematics kin;
+      kinematics::step_fk_jacobian(m, state.world_T_base, sol.u, h, kin);
+      r.singular_value_ratio = singular_value_ratio(options.lambda_e, kin.J_body);
+    }
 
     u3 = u2;
     u2 = u1;

@@ -1,5 +1,6 @@
 #include "slithers/core/optim/step.hpp"
 
+#include <Eigen/SVD>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -78,6 +79,15 @@ std::vector<StateExcess> state_excess(const State& s, const model::RobotModel& m
     if (x < iv.lower - detail::bound_slack(iv.lower)) out.push_back({i, kind, x - iv.lower});
   }
   return out;
+}
+
+double singular_value_ratio(const lie::Vec6& weights, const Eigen::Ref<const Eigen::MatrixXd>& J) {
+  const Eigen::MatrixXd WJ = weights.asDiagonal() * J;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(WJ);
+  const Eigen::VectorXd& sv = svd.singularValues();  // descending
+  if (sv.size() == 0 || !(sv(0) > 0.0)) return 0.0;
+  // Fewer variables than the pose's 6 rows: rank at most their count, the rest is 0.
+  return WJ.cols() < 6 ? 0.0 : sv(sv.size() - 1) / sv(0);
 }
 
 }  // namespace slithers::optim

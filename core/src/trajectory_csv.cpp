@@ -82,6 +82,23 @@ class RowReader {
     return v;
   }
 
+  /// An empty cell (none), or a number in [0, 1].
+  std::optional<double> optional_ratio() {
+    if (error_) return std::nullopt;
+    if (fields_[next_].empty()) {
+      ++next_;
+      return std::nullopt;
+    }
+    const std::size_t c = next_;
+    const double v = number();
+    if (error_) return std::nullopt;
+    if (!(v >= 0.0 && v <= 1.0)) {
+      fail(c, fmt::format("expected a ratio in [0, 1] or an empty cell, got '{}'", fields_[c]));
+      return std::nullopt;
+    }
+    return v;
+  }
+
   int count() {
     const std::size_t c = next_++;
     if (error_) return 0;
@@ -215,8 +232,9 @@ std::vector<std::string> trajectory_columns(const model::RobotModel& model) {
 
 namespace {
 
-/// Columns appended after `status` (trajectory_csv.hpp); a file may end before them.
-constexpr std::array<std::string_view, 2> kLimitColumns = {"active_bounds", "start_outside"};
+/// Columns appended after `status` (trajectory_csv.hpp); a file may end before any of them.
+constexpr std::array<std::string_view, 3> kLimitColumns = {"active_bounds", "start_outside",
+                                                           "singular_value_ratio"};
 
 std::string variable_name(const model::RobotModel* model, int i) {
   if (model != nullptr && i >= 0 && i < model->num_variables()) return model->variables[static_cast<std::size_t>(i)].name;
@@ -273,7 +291,9 @@ void write_trajectory_row(std::ostream& out, const optim::StepResult& step, cons
   }
   out << ',' << step.iterations << ',' << optim::to_string(step.status);
   out << ',' << format_active_bounds(step.active_bounds, &model) << ',' << format_state_excess(step.start_outside, &model)
-      << '\n';
+      << ',';
+  if (step.singular_value_ratio) detail::put_number(out, *step.singular_value_ratio);
+  out << '\n';
 }
 
 Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const model::RobotModel& model,
@@ -285,7 +305,7 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
   std::string line;
   std::size_t line_no = 0;
   bool have_header = false;
-  bool has_bounds = false, has_excess = false;
+  bool has_bounds = false, has_excess = false, has_ratio = false;
   std::string_view view;
   std::vector<std::string_view> fields;
   while (detail::next_record(in, line, line_no, view, fields)) {
@@ -308,6 +328,7 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
       const std::size_t n = names.size();
       has_bounds = header_names.size() > n && header_names[n] == kLimitColumns[0];
       has_excess = has_bounds && header_names.size() > n + 1 && header_names[n + 1] == kLimitColumns[1];
+      has_ratio = has_excess && header_names.size() > n + 2 && header_names[n + 2] == kLimitColumns[2];
       continue;
     }
 
@@ -331,6 +352,7 @@ Result<std::vector<optim::StepResult>> read_trajectory(std::istream& in, const m
     s.status = row.status();
     if (has_bounds) s.active_bounds = row.active_bounds(model);
     if (has_excess) s.start_outside = row.state_excess(model);
+    if (has_ratio) s.singular_value_ratio = row.optional_ratio();
     if (row.error()) return *row.error();
     out.push_back(std::move(s));
   }

@@ -242,7 +242,7 @@ TEST_F(CliTest, PlanWritesTheTrajectoryCsvAndPrintsTheMetrics) {
   const std::string header = text.substr(0, text.find('\n'));
   std::string expected_header;
   for (const auto& col : io::trajectory_columns(m)) expected_header += (expected_header.empty() ? "" : ",") + col;
-  expected_header += ",active_bounds,start_outside";
+  expected_header += ",active_bounds,start_outside,singular_value_ratio";
   EXPECT_EQ(header, expected_header);
   EXPECT_EQ(header.rfind("step,t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,base_omega,base_v,"
                          "shoulder_pan,shoulder_lift,elbow,wrist_1,wrist_2,wrist_3,ee_x",

@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "json_syntax.hpp"
+#include "plan_output.hpp"
 #include "progress.hpp"
 
 namespace slithers::cli {
@@ -122,6 +123,21 @@ TEST(PlanProgressTest, PlainLinesWhenNotATerminal) {
   EXPECT_NE(text.find("step 1/2"), std::string::npos) << text;
   EXPECT_NE(text.find("restarting the plan (attempt 2)"), std::string::npos) << text;
   EXPECT_EQ(text.find('\r'), std::string::npos) << "no carriage returns in plain mode";
+}
+
+TEST(StepReasonsTest, NoBoundActiveSaysNearASingularityBelowTheRatio) {
+  const auto m = model::husky_ur5e();
+  optim::StepResult s;
+  s.status = optim::StepStatus::kBestEffort;
+  EXPECT_EQ(StepReasons::reason(s, m), "out of reach (no bound active)");
+  s.singular_value_ratio = 0.5 * optim::kNearSingularRatio;
+  EXPECT_EQ(StepReasons::reason(s, m), "near a singularity (no bound active)");
+  s.singular_value_ratio = 2.0 * optim::kNearSingularRatio;
+  EXPECT_EQ(StepReasons::reason(s, m), "out of reach (no bound active)");
+  s.active_bounds = {{0, optim::LimitKind::kVelocity, true}};
+  EXPECT_EQ(StepReasons::reason(s, m), "at bounds: base_omega:velocity:upper");
+  s.status = optim::StepStatus::kConverged;
+  EXPECT_EQ(StepReasons::reason(s, m), "");
 }
 
 TEST(ExitCodeTest, EveryCodeHasItsExitCode) {

@@ -1,5 +1,6 @@
-# Unit tests of slithers_convert without a server: the status mapping in both directions and the
-# protocol constants (the conversions themselves are exercised over the wire in tests/integration/).
+# Unit tests of slithers_convert without a server: the status mapping in both directions, the
+# protocol constants and StepResult's reason fields (the other conversions are exercised over the
+# wire in tests/integration/).
 if(NOT TARGET slithers_convert)
   return()
 endif()

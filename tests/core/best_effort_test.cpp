@@ -42,11 +42,12 @@
 // 68.2 % -> 97.0 %). Since the default solver's penalty Newton step uses a finite-difference
 // Hessian, none of the 60 cases stops at max_iterations.
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -188,6 +189,45 @@ TEST_P(RandomRobotsSolver, PlanIsDeterministic) {
       ASSERT_EQ(a[k].iterations, b[k].iterations) << c.description << " step " << k;
     }
   }
+}
+
+// Every step that does not converge carries singular_value_ratio (sigma_min / sigma_max of
+// diag(lambda_e) J at its solution, checked here against the eigenvalues of W J J^T W), and
+// none that converges does. After the first second, a step short of its goal with no bound of
+// its box active is near a singular configuration: its ratio is below kNearSingularRatio (0.03;
+// step.hpp has the measurement). Here 8 such steps (default solver) and 32 (the exact-penalty
+// subproblem).
+TEST_P(RandomRobotsSolver, StepsShortOfTheirGoalWithNoBoundAreNearASingularity) {
+  int unexplained = 0, singular = 0;
+  for (const auto& c : all_cases()) {
+    const auto steps = plan(c, GetParam());
+    ASSERT_EQ(steps.size(), c.path.size()) << c.description;
+    optim::PlannerOptions opt;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      const auto& s = steps[k];
+      const std::string where = c.description + " step " + std::to_string(k);
+      if (s.status == optim::StepStatus::kConverged) {
+        EXPECT_FALSE(s.singular_value_ratio.has_value()) << where;
+        continue;
+      }
+      ASSERT_TRUE(s.singular_value_ratio.has_value()) << where;
+      kinematics::StepKinematics kin;
+      kinematics::step_fk_jacobian(*c.model, k == 0 ? c.start.world_T_base : steps[k - 1].world_T_base, s.u, c.dt,
+                                   kin);
+      const Eigen::MatrixXd WJ = opt.lambda_e.asDiagonal() * kin.J_body;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(WJ * WJ.transpose());
+      const double expected = std::sqrt(std::max(eig.eigenvalues()(0), 0.0) / eig.eigenvalues()(5));
+      EXPECT_NEAR(*s.singular_value_ratio, expected, 1e-6) << where;
+      if (s.t >= 1.0 && s.active_bounds.empty() && s.start_outside.empty()) {
+        ++singular;
+        EXPECT_LT(*s.singular_value_ratio, optim::kNearSingularRatio) << where;
+        unexplained += *s.singular_value_ratio < optim::kNearSingularRatio ? 0 : 1;
+      }
+    }
+  }
+  std::printf("steps after 1 s short of their goal with no bound active: %d, %d of them not near a singularity\n",
+              singular, unexplained);
+  EXPECT_GT(singular, 0);  // the cases have such steps: the test is not empty
 }
 
 // Lookahead 10 on the same cases: after the first second most steps converge, and one that does

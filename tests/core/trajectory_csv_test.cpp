@@ -46,7 +46,7 @@ constexpr std::string_view kHeaderV1 =
     "step,t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,base_omega,base_v,j1,j2,"
     "ee_x,ee_y,ee_z,ee_qw,ee_qx,ee_qy,ee_qz,goal_x,goal_y,goal_z,goal_qw,goal_qx,goal_qy,goal_qz,"
     "pos_err_m,rot_err_rad,solve_time_us,iterations,status";
-const std::string kHeader = std::string(kHeaderV1) + ",active_bounds,start_outside";
+const std::string kHeader = std::string(kHeaderV1) + ",active_bounds,start_outside,singular_value_ratio";
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -110,7 +110,7 @@ TEST(TrajectoryCsv, LiteralRow) {
   ASSERT_FALSE(row.empty());
   EXPECT_EQ(row.back(), '\n');
   const auto f = split(row.substr(0, row.size() - 1));
-  ASSERT_EQ(f.size(), 34u);
+  ASSERT_EQ(f.size(), 35u);
   // 17 significant digits; base identity; ee = Rz(pi) -> (w, x, y, z) = (0, 0, 0, 1).
   EXPECT_EQ(join({f.begin(), f.begin() + 20}),
             "3,0.30000000000000004,1,2,3,1,0,0,0,0.10000000000000001,-2.5,0.5,2,0.5,-0.25,1,0,0,0,1");
@@ -121,7 +121,7 @@ TEST(TrajectoryCsv, LiteralRow) {
   EXPECT_EQ(f[25], "0");
   EXPECT_EQ(f[26], "0");
   EXPECT_EQ(join({f.begin() + 27, f.end()}),
-            "0.001,0.002,12.5,7," + std::string(optim::to_string(StepStatus::kBestEffort)) + ",,");
+            "0.001,0.002,12.5,7," + std::string(optim::to_string(StepStatus::kBestEffort)) + ",,,");
 }
 
 TEST(TrajectoryCsv, LimitColumnsNameVariablesKindsAndSides) {
@@ -133,7 +133,7 @@ TEST(TrajectoryCsv, LimitColumnsNameVariablesKindsAndSides) {
   std::ostringstream out;
   write_trajectory_row(out, s, m);
   const auto f = split(out.str().substr(0, out.str().size() - 1));
-  ASSERT_EQ(f.size(), 34u);
+  ASSERT_EQ(f.size(), 35u);
   EXPECT_EQ(f[32], "base_v:velocity:upper;j1:position:lower;j2:acceleration:upper");
   EXPECT_EQ(f[33], "base_v:velocity:0.0018475073034289;j2:position:-0.25");
   const auto r = parse(kHeader + "\n" + out.str(), m);
@@ -141,6 +141,32 @@ TEST(TrajectoryCsv, LimitColumnsNameVariablesKindsAndSides) {
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ((*r)[0].active_bounds, s.active_bounds);
   EXPECT_EQ((*r)[0].start_outside, s.start_outside);
+  EXPECT_FALSE((*r)[0].singular_value_ratio.has_value());
+}
+
+TEST(TrajectoryCsv, SingularValueRatioRoundTripsAndIsChecked) {
+  const auto m = small_model();
+  StepResult s = literal_step();
+  s.singular_value_ratio = 0.0031415926535897933;
+  std::ostringstream out;
+  write_trajectory_row(out, s, m);
+  const std::string row = out.str();
+  EXPECT_EQ(row.substr(row.rfind(',') + 1), "0.0031415926535897933\n");
+  const auto r = parse(kHeader + "\n" + row, m);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 1u);
+  ASSERT_TRUE((*r)[0].singular_value_ratio.has_value());
+  EXPECT_EQ(*(*r)[0].singular_value_ratio, *s.singular_value_ratio);
+  // Written before the column existed: read as unknown.
+  const std::string old_header = std::string(kHeaderV1) + ",active_bounds,start_outside";
+  const auto old = parse(old_header + "\n" + row.substr(0, row.rfind(',')) + "\n", m);
+  ASSERT_TRUE(old.ok()) << old.error().message;
+  EXPECT_FALSE((*old)[0].singular_value_ratio.has_value());
+  for (const char* bad : {"1.5", "-0.1", "nan", "x"}) {
+    const auto e = parse(kHeader + "\n" + row.substr(0, row.rfind(',') + 1) + bad + "\n", m);
+    ASSERT_FALSE(e.ok()) << bad;
+    EXPECT_NE(e.error().message.find("column 35"), std::string::npos) << e.error().message;
+  }
 }
 
 TEST(TrajectoryCsv, AnotherColumnAfterStatusIsNotReadAsALimitColumn) {
@@ -149,7 +175,7 @@ TEST(TrajectoryCsv, AnotherColumnAfterStatusIsNotReadAsALimitColumn) {
   std::ostringstream out;
   write_trajectory_row(out, literal_step(), m);
   std::string row = out.str();
-  row.resize(row.size() - 3);
+  row.resize(row.size() - 4);  // drop ",,,\n": the three empty cells after status
   const auto r = parse(std::string(kHeaderV1) + ",note\n" + row + ",hello\n", m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->size(), 1u);
@@ -162,7 +188,7 @@ TEST(TrajectoryCsv, FilesWithoutTheLimitColumnsStillRead) {
   std::ostringstream out;
   write_trajectory_row(out, literal_step(), m);
   std::string row = out.str();
-  row.resize(row.size() - 3);  // drop ",,\n": the two empty limit cells
+  row.resize(row.size() - 4);  // drop ",,,\n": the three empty cells after status
   const auto r = parse(std::string(kHeaderV1) + "\n" + row + "\n", m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->size(), 1u);
@@ -268,7 +294,7 @@ TEST(TrajectoryCsv, RejectsBadFilesNamingLineAndColumn) {
       {"", {"traj.csv: empty file", "model 'small'"}},
       {wrong_name + "\n", {"traj.csv:1:", "header column 12: expected 'j1' for model 'small', got 'shoulder'"}},
       {"step,t,base_x\n", {"traj.csv:1:", "header has 3 columns, model 'small' needs 32", "column 4 (base_y)"}},
-      {h + short_row + "\n", {"traj.csv:2:", "expected 34 columns as in the header, got 33"}},
+      {h + short_row + "\n", {"traj.csv:2:", "expected 35 columns as in the header, got 34"}},
       {h + with(33, "nope:velocity:upper"), {"column 33 (active_bounds): unknown variable 'nope' of model 'small'"}},
       {h + with(33, "j1:speed:upper"), {"column 33 (active_bounds): limit kind: expected position, velocity"}},
       {h + with(33, "j1:position:left"), {"column 33 (active_bounds): expected lower or upper"}},

@@ -110,4 +110,4 @@ def test_csv_header_matches_core_schema() -> None:
     assert cols[9:12] == ["omega", "v", "j1"]
     assert cols[12:26] == [f"{p}_{s}" for p in ("ee", "goal") for s in ("x", "y", "z", "qw", "qx", "qy", "qz")]
     assert cols[26:] == ["pos_err_m", "rot_err_rad", "solve_time_us", "iterations", "status", "active_bounds",
-                         "start_outside"]
+                         "start_outside", "singular_value_ratio"]

@@ -216,6 +216,22 @@ def test_plan_stream_cancelled_by_break(start_server) -> None:
         assert len(wait_until(admitted, "a plan admitted after the with block")) == 10
 
 
+def test_steps_short_of_their_goal_carry_the_singular_value_ratio(client: slithers.Client) -> None:
+    # The sine's start transient: best-effort steps, each with the ratio of its Jacobian's
+    # singular values; every converged step without one (and its CSV cell empty).
+    r = client.plan("husky_ur5e", "sine", duration=2.0)
+    short = [s for s in r.steps if s.status != "converged"]
+    assert short, "the start transient has steps that do not converge"
+    for s in r.steps:
+        if s.status == "converged":
+            assert s.singular_value_ratio is None
+        else:
+            assert s.singular_value_ratio is not None and 0.0 <= s.singular_value_ratio <= 1.0
+    rows = r.csv().splitlines()
+    assert rows[0].endswith(",singular_value_ratio")
+    assert all(row.endswith(",") == (s.status == "converged") for row, s in zip(rows[1:], r.steps))
+
+
 def test_track_session(client: slithers.Client) -> None:
     ref = client.plan("husky_ur5e", "sine", duration=2.0)
     with client.track("husky_ur5e", dt=0.1) as session:

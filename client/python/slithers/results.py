@@ -84,6 +84,10 @@ class Step:
             (:class:`StateExcess`); empty when inside.
         horizon: goals optimised together for this step (the ``lookahead`` option, fewer where
             fewer goals were known ahead); 1 for a greedy step.
+        singular_value_ratio: for a step that did not converge, the smallest over the largest
+            singular value of the pose error's Jacobian in the step's variables (near 0: a
+            singular configuration, the reason of a step short of its goal with no active bound);
+            None for a converged step.
         message: the received ``slithers.v1.StepResult`` itself (every field, including any added
             to the proto after this package was written).
     """
@@ -102,6 +106,7 @@ class Step:
     active_bounds: Tuple[ActiveBound, ...]
     start_outside_bounds: Tuple[StateExcess, ...]
     horizon: int
+    singular_value_ratio: Optional[float]
     message: "pb.StepResult" = field(repr=False, compare=False)
 
     @classmethod
@@ -114,7 +119,9 @@ class Step:
                                        for b in s.active_bounds),
                    start_outside_bounds=tuple(StateExcess(x.variable, LIMIT_KIND_NAMES.get(x.kind, "unknown"),
                                                           x.amount) for x in s.start_outside_bounds),
-                   horizon=max(1, s.horizon), message=s)
+                   horizon=max(1, s.horizon),
+                   singular_value_ratio=s.singular_value_ratio if s.HasField("singular_value_ratio") else None,
+                   message=s)
 
 
 @dataclass(frozen=True)
@@ -250,6 +257,8 @@ _TRAILING: List[Tuple[str, Callable[["pb.StepResult", Sequence[str]], str]]] = [
     ("status", lambda s, names: STATUS_NAMES.get(s.status, "unknown")),
     ("active_bounds", _active_bounds_cell),
     ("start_outside", _start_outside_cell),
+    ("singular_value_ratio",
+     lambda s, names: _number(s.singular_value_ratio) if s.HasField("singular_value_ratio") else ""),
 ]
 
 
@@ -330,7 +339,8 @@ class PlanResult:
     def to_csv(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Writes the trajectory CSV, exactly as ``slithers plan --csv`` does: header
         ``step,t,base_x..base_qz,<one column per variable>,ee_x..ee_qz,goal_x..goal_qz,pos_err_m,
-        rot_err_rad,solve_time_us,iterations,status,active_bounds,start_outside``, numbers with 17 significant digits,
+        rot_err_rad,solve_time_us,iterations,status,active_bounds,start_outside,singular_value_ratio``, numbers with
+        17 significant digits,
         quaternions with w >= 0."""
         with open(path, "w", encoding="utf-8", newline="") as f:
             f.write(self.csv())

@@ -44,6 +44,7 @@ void to_proto(const optim::StepResult& s, v1::StepResult* out) {
     px->set_kind(to_proto(x.kind));
     px->set_amount(x.amount);
   }
+  if (s.singular_value_ratio) out->set_singular_value_ratio(*s.singular_value_ratio);
 }
 
 v1::StepResult to_proto(const optim::StepResult& s) {
@@ -102,6 +103,12 @@ Result<optim::StepResult> step_from_proto(const v1::StepResult& ps, std::string_
     auto kind = limit_kind_from_proto(px.kind(), join(f, "kind"));
     if (!kind) return std::move(kind).error();
     s.start_outside.push_back({*v, *kind, px.amount()});
+  }
+  if (ps.has_singular_value_ratio()) {
+    const double r = ps.singular_value_ratio();
+    if (!(r >= 0.0 && r <= 1.0))
+      return invalid(join(field, "singular_value_ratio"), fmt::format("must be in [0, 1], got {}", r));
+    s.singular_value_ratio = r;
   }
   return s;
 }

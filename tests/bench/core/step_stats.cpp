@@ -211,8 +211,13 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
             why += optim::to_string(k);
           }
         if (s.active_bounds.empty() && s.start_outside.empty()) {
-          why += " (no bound)";
-          ++late_unexplained;
+          // Near a singular configuration (StepResult::singular_value_ratio) is a reason too.
+          if (s.singular_value_ratio && *s.singular_value_ratio < optim::kNearSingularRatio) {
+            why += " (no bound, near a singularity)";
+          } else {
+            why += " (no bound)";
+            ++late_unexplained;
+          }
         }
         ++late_reasons[why];
       }
@@ -231,7 +236,7 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
   fmt::print("max_iterations steps: {}\n", maxit);
   fmt::print("steps outside a bound: {}\n", violations);
   for (const auto& [why, count] : late_reasons) fmt::print("t >= 1 s, not converged: {:5} {}\n", count, why);
-  fmt::print("t >= 1 s, not converged with no active bound: {}\n", late_unexplained);
+  fmt::print("t >= 1 s, not converged with no active bound and not near a singularity: {}\n", late_unexplained);
   fmt::print("t >= 1 s: {} of {} converged ({:.3f} %); largest error {:.3e} at {}\n", late_converged, late,
              100.0 * static_cast<double>(late_converged) / static_cast<double>(std::max<std::size_t>(late, 1)),
              worst_late, worst_case);

@@ -298,7 +298,7 @@ class StepBatch(_message.Message):
     def __init__(self, steps: _Optional[_Iterable[_Union[StepResult, _Mapping]]] = ...) -> None: ...
 
 class StepResult(_message.Message):
-    __slots__ = ["active_bounds", "base_pose", "ee_pose", "goal_pose", "horizon", "iterations", "position_error", "rotation_error", "solve_time_us", "start_outside_bounds", "status", "step", "t", "u"]
+    __slots__ = ["active_bounds", "base_pose", "ee_pose", "goal_pose", "horizon", "iterations", "position_error", "rotation_error", "singular_value_ratio", "solve_time_us", "start_outside_bounds", "status", "step", "t", "u"]
     ACTIVE_BOUNDS_FIELD_NUMBER: _ClassVar[int]
     BASE_POSE_FIELD_NUMBER: _ClassVar[int]
     EE_POSE_FIELD_NUMBER: _ClassVar[int]
@@ -307,6 +307,7 @@ class StepResult(_message.Message):
     ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     POSITION_ERROR_FIELD_NUMBER: _ClassVar[int]
     ROTATION_ERROR_FIELD_NUMBER: _ClassVar[int]
+    SINGULAR_VALUE_RATIO_FIELD_NUMBER: _ClassVar[int]
     SOLVE_TIME_US_FIELD_NUMBER: _ClassVar[int]
     START_OUTSIDE_BOUNDS_FIELD_NUMBER: _ClassVar[int]
     STATUS_FIELD_NUMBER: _ClassVar[int]
@@ -321,13 +322,14 @@ class StepResult(_message.Message):
     iterations: int
     position_error: float
     rotation_error: float
+    singular_value_ratio: float
     solve_time_us: float
     start_outside_bounds: _containers.RepeatedCompositeFieldContainer[StateExcess]
     status: StepStatus
     step: int
     t: float
     u: _containers.RepeatedScalarFieldContainer[float]
-    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ..., horizon: _Optional[int] = ...) -> None: ...
+    def __init__(self, step: _Optional[int] = ..., t: _Optional[float] = ..., u: _Optional[_Iterable[float]] = ..., base_pose: _Optional[_Union[Pose, _Mapping]] = ..., ee_pose: _Optional[_Union[Pose, _Mapping]] = ..., goal_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ..., rotation_error: _Optional[float] = ..., iterations: _Optional[int] = ..., status: _Optional[_Union[StepStatus, str]] = ..., solve_time_us: _Optional[float] = ..., active_bounds: _Optional[_Iterable[_Union[ActiveBound, _Mapping]]] = ..., start_outside_bounds: _Optional[_Iterable[_Union[StateExcess, _Mapping]]] = ..., horizon: _Optional[int] = ..., singular_value_ratio: _Optional[float] = ...) -> None: ...
 
 class Summary(_message.Message):
     __slots__ = ["bound_violations", "converged_steps", "max_angular_acceleration", "max_angular_jerk", "max_angular_velocity", "max_forward_acceleration", "max_forward_jerk", "max_forward_velocity", "max_horizon", "max_joint_acceleration", "max_joint_jerk", "max_joint_velocity", "max_translation_acceleration", "max_translation_jerk", "max_translation_velocity", "mean_iterations", "mean_solve_us", "median_solve_us", "min_horizon", "p99_solve_us", "replica_id", "steady", "steady_max_base_jerk", "steady_max_joint_jerk", "steady_start", "steady_unconverged_steps", "steps_solved", "wall_time_s", "whole"]

@@ -3,15 +3,17 @@
 /// The trajectory CSV every tool writes, one row per solved step, header row:
 ///   step,t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,<one column per model variable>,
 ///   ee_x,ee_y,ee_z,ee_qw,ee_qx,ee_qy,ee_qz,goal_x,goal_y,goal_z,goal_qw,goal_qx,goal_qy,goal_qz,
-///   pos_err_m,rot_err_rad,solve_time_us,iterations,status,active_bounds,start_outside
+///   pos_err_m,rot_err_rad,solve_time_us,iterations,status,active_bounds,start_outside,
+///   singular_value_ratio
 /// Base pose: the mobile base in the world after the step. Quaternions Hamilton, w first, w >= 0.
 /// Numbers with 17 significant digits (round-trip exact).
 /// active_bounds: the variables at a side of the step's box (StepResult::active_bounds), as
 ///   `<variable>:<position|velocity|acceleration>:<lower|upper>` joined by ';', empty for none.
 /// start_outside: the start/measured state's variables outside their bounds
 ///   (StepResult::start_outside), as `<variable>:<position|velocity>:<amount>` joined by ';'.
-/// The last two columns came later: a file without them reads as steps without that
-/// information; columns after them (a later writer's) are ignored.
+/// singular_value_ratio: StepResult::singular_value_ratio, empty for a converged step.
+/// The last three columns came later: a file without them (or without the last) reads as steps
+/// without that information; columns after them (a later writer's) are ignored.
 
 #include <iosfwd>
 #include <string>

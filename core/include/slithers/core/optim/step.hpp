@@ -4,6 +4,7 @@
 /// the planner (planner.hpp), the metrics and the trajectory CSV, which all use them.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -90,6 +91,24 @@ struct StepResult {
   /// The state this step started from was outside its bounds (measured noise, or a start state
   /// given so): which variables and by how much. Empty when it was inside.
   std::vector<StateExcess> start_outside;
+  /// A step that did not converge: the smallest singular value of the pose error's Jacobian in
+  /// the step's variables (diag(lambda_e) J, J the end effector's body Jacobian in the base
+  /// velocities and joints at the solution) over its largest. Near a singular configuration
+  /// (below ~0.03) the goal needs a large motion in the few directions that move the end
+  /// effector there, and the exact penalty prefers a residual to it: the reason of a step short
+  /// of its goal with no bound of its box active (active_bounds empty; kNearSingularRatio).
+  /// Empty for a converged step.
+  std::optional<double> singular_value_ratio;
 };
+
+/// Below this StepResult::singular_value_ratio a step is near a singular configuration (the reason
+/// of a step short of its goal with no bound active). Measured (tests/bench/core/step_stats
+/// random, 60 random arms, default solver): all 100 such steps after the first second at most
+/// 0.020, 99 below 0.01; a quarter of the converged steps are below it too (a singularity the
+/// goal does not need to leave).
+inline constexpr double kNearSingularRatio = 0.03;
+
+/// sigma_min / sigma_max of diag(weights) J (StepResult::singular_value_ratio); 0 where J is 0.
+double singular_value_ratio(const lie::Vec6& weights, const Eigen::Ref<const Eigen::MatrixXd>& J);
 
 }  // namespace slithers::optim
