@@ -17,7 +17,8 @@
 // differential-drive cases on other branches, the seed sets 2000 and 3000 within one step). Of
 // its 900 misses 800 end with a bound of their box active (a position bound in 401, a velocity
 // bound in 612, an acceleration bound or braking side in 567), and 100 with none (best-effort
-// runs where the exact penalty with lambda_e = 25 prefers a residual of a few cm). They are not
+// runs where the exact penalty with lambda_e = 25 prefers a residual of a few cm), all of them
+// near a singular configuration (singular_value_ratio <= 0.020; the test below). They are not
 // the random start's: started exactly at the generating
 // trajectory's first posture and base pose, 88.1 % converged (measured before the braking
 // side). Before the exact Hessian, 827 of the 908 misses were on mobile bases (the
