@@ -494,8 +494,8 @@ class Horizon {
     // One Newton step per multiplier update (see "Why these choices"): the iteration ends when a
     // Newton step is below kInnerStep (or finds no descent) and the multipliers no longer move.
     int stalls = 0;
-    int flat = 0;              // updates since |c_0| last halved, stage 0 within reach
-    double c0_flat = 0.0;      // |c_0| when they began
+    int flat = 0;              // updates in a row with stage 0 within reach, still, |c_0| not halved
+    double c0_flat = 0.0;      // |c_0| at the first of them
     while (!done && iterations_ < p_.max_iterations && !failed_) {
       const Inner r = inner(U, Y, kInnerStep);
       if (r == Inner::kFailed) break;
@@ -537,11 +537,11 @@ class Horizon {
       // Stage 0 within reach (its multiplier inside the ball), not moving, and |c_0| not halving:
       // see kMaxFlatUpdates.
       const double c0 = st_[0].c.norm();
-      if (Y[0].norm() < 1.0 && step_taken_ * last_len0_ <= plan_step && !at_goal(0, st_[0].c) && c0 > 0.5 * c0_flat) {
+      const bool still = Y[0].norm() < 1.0 && step_taken_ * last_len0_ <= plan_step && !at_goal(0, st_[0].c);
+      if (!still || c0 <= 0.5 * c0_flat) flat = 0;
+      if (still) {
+        if (flat == 0) c0_flat = c0;
         if (++flat >= kMaxFlatUpdates) break;
-      } else {
-        flat = 0;
-        c0_flat = c0;
       }
     }
     lie::Vec6 e0 = lie::Vec6::Zero();
