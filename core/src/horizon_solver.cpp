@@ -377,7 +377,9 @@ constexpr int kMaxMultiplierReversals = 16;
 /// (kSqpContraction) changed the plans before it: |c_0| = 2.2e-6 (7e-8 m) for 200 iterations,
 /// its multiplier +2e-3 each, while stages 8-9 alternated a rejected 0.19 step and a 6e-4 one,
 /// their multipliers swinging by ~0.9 (25 ms, max_iterations). With this: best effort at 6e-8 m in 11
-/// iterations (1.3 ms). Without the test that stage 0 does not move, a cold start's first
+/// iterations (1.3 ms). Since the hold pass's fix (kActiveSet) that step converges in 3, and
+/// without this stop the holonomic jump's step 62 runs to max_iterations
+/// (Lookahead.TenStepsCutTheErrorAtJumps). Without the test that stage 0 does not move, a cold start's first
 /// step (the horizontal helix's: |c_0| ~ 1e-4 for 10 updates while its steps are ~2e-2) stopped
 /// at 4e-6 m.
 constexpr int kMaxFlatUpdates = 10;
