@@ -88,7 +88,7 @@
 /// steps by a Riccati recursion over the stages: linear in M, not a dense solve over M n
 /// variables. Cost (step_stats lookahead --repeat 3): at N = 10 the median step takes
 /// 0.067-0.20 ms on the paper paths, 8.1-22x the greedy step's in the same run (median over the
-/// runs 13.8-15.4x in five runs), p99 0.17-13 ms (issue 13's p99 <= 1 ms is not met yet: the
+/// runs 13.8-15.4x in seven runs), p99 0.17-13 ms (issue 13's p99 <= 1 ms is not met yet: the
 /// start transients' steps take 3-16 ms).
 
 #include <functional>
