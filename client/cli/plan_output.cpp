@@ -58,8 +58,7 @@ std::string StepReasons::reason(const optim::StepResult& step, const model::Robo
   if (step.status == optim::StepStatus::kConverged) return {};
   if (step.status == optim::StepStatus::kFailed) return "solver failed";
   if (step.active_bounds.empty()) {
-    if (step.singular_value_ratio && *step.singular_value_ratio < optim::kNearSingularRatio)
-      return "near a singularity (no bound active)";
+    if (optim::near_singularity(step)) return "near a singularity (no bound active)";
     return "out of reach (no bound active)";
   }
   return "at bounds: " + io::format_active_bounds(step.active_bounds, &model);

@@ -82,12 +82,11 @@ std::vector<StateExcess> state_excess(const State& s, const model::RobotModel& m
 }
 
 double singular_value_ratio(const lie::Vec6& weights, const Eigen::Ref<const Eigen::MatrixXd>& J) {
-  const Eigen::MatrixXd WJ = weights.asDiagonal() * J;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(WJ);
-  const Eigen::VectorXd& sv = svd.singularValues();  // descending
-  if (sv.size() == 0 || !(sv(0) > 0.0)) return 0.0;
   // Fewer variables than the pose's 6 rows: rank at most their count, the rest is 0.
-  return WJ.cols() < 6 ? 0.0 : sv(sv.size() - 1) / sv(0);
+  if (J.cols() < 6) return 0.0;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(weights.asDiagonal() * J);
+  const Eigen::VectorXd& sv = svd.singularValues();  // descending
+  return sv(0) > 0.0 ? sv(sv.size() - 1) / sv(0) : 0.0;
 }
 
 }  // namespace slithers::optim

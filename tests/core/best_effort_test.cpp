@@ -222,7 +222,7 @@ TEST_P(RandomRobotsSolver, StepsShortOfTheirGoalWithNoBoundAreNearASingularity) 
       if (s.t >= 1.0 && s.active_bounds.empty() && s.start_outside.empty()) {
         ++singular;
         EXPECT_LT(*s.singular_value_ratio, optim::kNearSingularRatio) << where;
-        unexplained += *s.singular_value_ratio < optim::kNearSingularRatio ? 0 : 1;
+        unexplained += optim::near_singularity(s) ? 0 : 1;
       }
     }
   }

@@ -212,7 +212,7 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
           }
         if (s.active_bounds.empty() && s.start_outside.empty()) {
           // Near a singular configuration (StepResult::singular_value_ratio) is a reason too.
-          if (s.singular_value_ratio && *s.singular_value_ratio < optim::kNearSingularRatio) {
+          if (optim::near_singularity(s)) {
             why += " (no bound, near a singularity)";
           } else {
             why += " (no bound)";

@@ -108,6 +108,12 @@ struct StepResult {
 /// goal does not need to leave).
 inline constexpr double kNearSingularRatio = 0.03;
 
+/// A step that did not converge, with no bound of its box active, ended near a singular
+/// configuration (its singular_value_ratio below kNearSingularRatio).
+inline bool near_singularity(const StepResult& step) {
+  return step.active_bounds.empty() && step.singular_value_ratio && *step.singular_value_ratio < kNearSingularRatio;
+}
+
 /// sigma_min / sigma_max of diag(weights) J (StepResult::singular_value_ratio); 0 where J is 0.
 double singular_value_ratio(const lie::Vec6& weights, const Eigen::Ref<const Eigen::MatrixXd>& J);
 
