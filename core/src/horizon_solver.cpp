@@ -672,7 +672,9 @@ class Horizon {
     Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, model::kMaxVariables> Bxi;
     MatX Lc;          // second-order (Lagrangian) part of L, left out when it makes a stage indefinite
     VecX l, k;
-    Mat6N cols;       // body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n)
+    // Body columns of the pose chain: [Ad(T^-1 base_{i-1}) (xi), J_b (u)], 6 x (6 + n): up to 6
+    // more columns than a Mat6N holds (a model of more than 18 variables overflowed it).
+    Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6 + model::kMaxVariables> cols;
     lie::Vec6 gc;            // its gradient in c: the multiplier estimate
     lie::Vec6 c;             // c_i at the linearisation point
     Mat6N Cu;                // dc / du_i

@@ -19,6 +19,7 @@
 #include "horizon_solver.hpp"  // private (core/src): the horizon problem and its solver
 #include "jump_path.hpp"
 #include "paper_runs.hpp"
+#include "random_robot.hpp"
 #include "sprint_path.hpp"
 #include "slithers/core/kinematics/kinematics.hpp"
 #include "slithers/core/metrics/metrics.hpp"
@@ -776,6 +777,34 @@ TEST(Lookahead, AShortPreviewIsNotExtendedAndAShrinkingOneIs) {
     const auto r = planner.step(path[k].pose, path[k].t, h, preview);
     EXPECT_EQ(r.horizon, static_cast<int>(ahead) + 1) << "step " << k;
     EXPECT_EQ(r.u, three.steps[k].u) << "step " << k;
+  }
+}
+
+TEST(Lookahead, PlansTheLargestModels) {
+  // model::kMaxVariables variables on every base kind. A stage's pose-chain columns, 6 + n of
+  // them, overflowed a buffer sized for kMaxVariables once a model had more than 18 variables (an
+  // assertion in a debug build, memory corruption in a release one; ASan runs this test).
+  const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
+                                   model::BaseKind::kHolonomic};
+  for (const model::BaseKind kind : kinds) {
+    const int joints = model::kMaxVariables - model::base_variable_count(kind);
+    const auto c = testing::random_case(77u, kind, joints, 0.1, 1.5);
+    ASSERT_EQ(c.model->num_variables(), model::kMaxVariables);
+    for (const int n : {1, 3}) {
+      optim::PlannerOptions opt;
+      opt.dt = c.dt;
+      opt.posture = c.posture;
+      opt.lookahead = n;
+      const auto steps = optim::plan_all(c.model, c.path, opt, c.start);
+      ASSERT_TRUE(steps.ok()) << c.description << ", lookahead " << n << ": " << steps.error().message;
+      ASSERT_EQ(steps->size(), c.path.size());
+      EXPECT_EQ(steps->front().horizon, n) << c.description;
+      EXPECT_EQ(metrics::compute(*c.model, *steps, c.start, 1.0).bound_violations, 0u) << c.description;
+      for (const auto& s : *steps) {
+        EXPECT_NE(s.status, optim::StepStatus::kFailed) << c.description << ", lookahead " << n << ", t " << s.t;
+        EXPECT_TRUE(s.u.allFinite()) << c.description << ", lookahead " << n << ", t " << s.t;
+      }
+    }
   }
 }
 
