@@ -807,24 +807,35 @@ class Horizon {
   void add_curvature(Stage& st, const VecX& lambda_next) const {
     // Only the xi and u rows/columns are non-zero: Lc is (6 + n) square over [xi; u].
     st.Lc.setZero(6 + n_, 6 + n_);
-    // 1/2 y^T [a, b] = 1/2 (y_w . (a_w x b_w) + y_v . (a_w x b_v + a_v x b_w)).
-    const auto bracket = [](const lie::Vec6& y, const auto& a, const auto& b) {
-      const lie::Vec3 aw = a.template head<3>(), av = a.template tail<3>();
-      const lie::Vec3 bw = b.template head<3>(), bv = b.template tail<3>();
-      return 0.5 * (y.head<3>().dot(aw.cross(bw)) + y.tail<3>().dot(aw.cross(bv) + av.cross(bw)));
+    // 1/2 y^T [a, b] = 1/2 (y_w . (a_w x b_w) + y_v . (a_w x b_v + a_v x b_w)) = 1/2 a^T Q(y) b,
+    // Q(y) = -[[y_w]x [y_v]x; [y_v]x 0], so each block of brackets is one small product.
+    const auto bracket_matrix = [](const lie::Vec6& y) {
+      lie::Mat6 Q = lie::Mat6::Zero();
+      Q.topLeftCorner<3, 3>() = -lie::hat(lie::Vec3(y.head<3>()));
+      Q.topRightCorner<3, 3>() = -lie::hat(lie::Vec3(y.tail<3>()));
+      Q.bottomLeftCorner<3, 3>() = Q.topRightCorner<3, 3>();
+      return Q;
     };
-    const lie::Vec6 wy = p_.weights.cwiseProduct(st.gc);
-    const int first_joint = 6 + nb_;
-    for (int a = 0; a < 6 + n_; ++a) {
-      // b starts after a's own exponential: xi (0..5), base (6..6+nb-1), each joint alone.
-      const int b0 = a < 6 ? 6 : a < first_joint ? first_joint : a + 1;
-      for (int b = b0; b < 6 + n_; ++b) st.Lc(a, b) += bracket(wy, st.cols.col(a), st.cols.col(b));
+    const lie::Mat6 Q = bracket_matrix(p_.weights.cwiseProduct(st.gc));
+    // QC = 1/2 Q cols over the inputs u; a pair (a, b) has a bracket when b comes after a's own
+    // exponential: xi (columns 0..5) with every input, a base velocity with every joint, a
+    // joint with each joint after it.
+    Mat6N QC(6, n_);
+    QC.noalias() = 0.5 * Q.lazyProduct(st.cols.rightCols(n_));
+    const int nj = n_ - nb_;
+    st.Lc.block(0, 6, 6, n_).noalias() = st.cols.leftCols<6>().transpose().lazyProduct(QC);
+    if (nb_ > 0)
+      st.Lc.block(6, 6 + nb_, nb_, nj).noalias() =
+          st.cols.middleCols(6, nb_).transpose().lazyProduct(QC.rightCols(nj));
+    for (int a = 0; a + 1 < nj; ++a) {
+      const int ca = 6 + nb_ + a;
+      st.Lc.row(ca).segment(ca + 1, nj - a - 1).noalias() =
+          st.cols.col(ca).transpose().lazyProduct(QC.rightCols(nj - a - 1));
     }
     if (nb_ > 0) {
       lie::Vec6 lx = lie::Vec6::Zero();
       lx.segment(kXi0, nxi_) = lambda_next.head(nxi_);
-      for (int a = 0; a < 6; ++a)
-        for (int b = 0; b < nb_; ++b) st.Lc(a, 6 + b) += bracket(lx, st.Axi.col(a), st.Bxi.col(b));
+      st.Lc.block(0, 6, 6, nb_).noalias() += 0.5 * st.Axi.transpose() * bracket_matrix(lx) * st.Bxi;
     }
     st.Lc.triangularView<Eigen::StrictlyLower>() = st.Lc.transpose();
   }
