@@ -270,15 +270,22 @@ class Solver : SqpSolverBase {
   /// (sigma pinned just below s0) balances w (s0 - sigma) grad sigma against the other terms, and
   /// R R^T leaves out its -w (s0 - sigma) d2 sigma, so SQP converged linearly there (rate 0.987;
   /// the holonomic sine at dt 0.2, weight 1000: steady steps at the 200-iteration cap). The
-  /// finite-difference Hessian of the analytic gradient (SingularityMargin::hessian, one gradient
-  /// per joint) is kept while u stays within kMarginHessianLag of where it was taken. Measured
+  /// margin's Hessian (SingularityMargin::hessian: in closed form since 2026-12-25, before by
+  /// differences of the analytic gradient, one per joint) is kept while u stays within
+  /// kMarginHessianLag of where it was taken. Measured
   /// on the twelve paper runs at weight 1000 against R R^T, same session (step_stats paper
   /// --singularity 1000 --repeat 3): most iterations of a step after 2 s 4-52 -> 3-12, iterations
   /// of all steps -10..-63 %, the differential-drive horizontal helix at dt 0.2 on a branch with
   /// a steady jerk of 1.7 rad/s^3 (60.8); but each step costs its Hessian: median step time
   /// 0.75-3x (medians 22-101 us -> 63-103 us). Taken at every iteration: the same iterations, slower.
   /// Switched to only after 3 (or 5) iterations of a step: the median back to R R^T's on 7 runs,
-  /// but the helix at 60 rad/s^3 again (its branch is chosen in the start transient).
+  /// but the helix at 60 rad/s^3 again (its branch is chosen in the start transient). With the
+  /// closed-form Hessian (2026-12-25, step_stats paper --singularity 1000 --repeat 3, both
+  /// binaries alternated twice): median step 28-47 -> 15-34 us, p99 86-366 -> 48-232 us, the
+  /// same iterations; that helix at 1.69 rad/s^3 (on the branch the differences left at 60 by
+  /// rounding), the holonomic horizontal helix at dt 0.1 RMSE 0.045 -> 0.029. Recomputed every
+  /// iteration instead (lag 0): slower (medians +2..+14 us) and the differential-drive
+  /// horizontal helix at dt 0.1 on a branch with a steady jerk of 288 rad/s^3.
   /// Used for SQP steps only: in penalty_direction()'s analytic Hessian too, it took the start
   /// transients elsewhere (the holonomic horizontal helix at dt 0.1 no longer exact from the
   /// start, RMSE 0 -> 0.045; the holonomic sine at dt 0.1 to the 200-iteration cap).

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace slithers::optim::detail {
 
@@ -165,7 +166,7 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   return value;
 }
 
-MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const {
+MatN SingularityMargin::hessian_by_differences(const model::RobotModel& model, const VecN& u) const {
   const int n = static_cast<int>(u.size());
   MatN K = MatN::Zero(n, n);
   if (!active()) return K;
@@ -180,6 +181,136 @@ MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) c
   }
   const MatN Ks = 0.5 * (K + K.transpose());
   return Ks;
+}
+
+MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) const {
+  const int n = static_cast<int>(u.size());
+  MatN H = MatN::Zero(n, n);
+  if (!active()) return H;
+  const int nj = model.num_joints();
+  if (nj == 0) return H;
+  const Mat6N B = arm_body_jacobian(model, u.tail(nj));
+  Mat6N Js = B;
+  Js.bottomRows<3>() *= inv_length;
+  const Gram G = gram_of(Js);
+  {
+    Gram shifted = G;
+    shifted.diagonal().array() -= margin * margin;
+    if (Eigen::LLT<Gram>(shifted).info() == Eigen::Success) return H;  // every singular value above the margin
+  }
+  const Eigen::SelfAdjointEigenSolver<Gram> eig(G);
+  const int m = static_cast<int>(G.rows());
+  const int r = std::min(6, nj);
+  const auto& lambda = eig.eigenvalues();  // ascending; the largest r are the sigma_k^2
+  // Where the squares carry too few digits (singular_triplets), differences of the gradient.
+  if (eig.info() != Eigen::Success || !(lambda(m - r) > 0.0) ||
+      !(std::sqrt(lambda(m - r)) >= 1e-6 * std::sqrt(std::max(lambda(m - 1), 0.0))))
+    return hessian_by_differences(model, u);
+  // F = sum_k phi(lambda_k(G)), phi(l) = 1/2 w (s0 - sqrt(l))^2 below s0^2 and 0 above: a spectral
+  // function of the Gram matrix G (Js^T Js, or Js Js^T above 6 joints), whose Hessian is
+  // (Daleckii-Krein)  H_ij = sum_k phi'(l_k) e_k^T G_ij e_k + sum_kl phi'[l_k, l_l] P^i_kl P^j_kl,
+  // e_k its eigenvectors, P^i = E^T G_i E, phi'[a, b] the divided difference of phi' (phi'' where
+  // a = b), so it stays finite where two singular values cross. The derivatives of the body
+  // columns: d b_p / d q_i = [b_p, b_i] for i > p (singularity_measure), and so
+  // d2 b_p / dq_i dq_j = [[b_p, b_j], b_i] (p < j) + [b_p, [b_i, b_j]] (i < j), for p < i.
+  const auto bracket = [](const lie::Vec6& a, const lie::Vec6& b) {
+    lie::Vec6 c;
+    c.head<3>() = a.head<3>().cross(b.head<3>());
+    c.tail<3>() = a.head<3>().cross(b.tail<3>()) + a.tail<3>().cross(b.head<3>());
+    return c;
+  };
+  const auto scaled = [this](lie::Vec6 c) {
+    c.tail<3>() *= inv_length;
+    return c;
+  };
+  const auto dphi = [this](double l) {  // phi'(l)
+    const double s = std::sqrt(std::max(l, 0.0));
+    return s < margin ? -0.5 * weight * (margin / s - 1.0) : 0.0;
+  };
+  const auto d2phi = [this](double l) {  // phi''(l)
+    const double s = std::sqrt(std::max(l, 0.0));
+    return s < margin ? 0.25 * weight * margin / (s * s * s) : 0.0;
+  };
+  const bool wide = nj > 6;
+  const auto& E = eig.eigenvectors();
+  // Tall (nj <= 6): E = V, AE = Js V (column l: sigma_l u_l). Wide: E = U, AtE = Js^T U
+  // (column l: sigma_l v_l). Per joint i, X_i = A_i V (tall) or Y_i = A_i^T U (wide), and P^i.
+  using Mat66 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using MatJ6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, 6>;
+  std::vector<Mat66> P(static_cast<std::size_t>(nj));
+  std::vector<MatJ6> XY(static_cast<std::size_t>(nj));
+  Mat66 AE;    // tall: Js V (6 x m)
+  MatJ6 AtE;   // wide: Js^T U (nj x m)
+  if (wide) AtE = Js.transpose() * E; else AE = Js * E;
+  for (int i = 0; i < nj; ++i) {
+    auto& X = XY[static_cast<std::size_t>(i)];
+    if (wide) {
+      X.setZero(nj, m);  // row p < i: (D [b_p, b_i])^T U
+      for (int p = 0; p < i; ++p) X.row(p) = scaled(bracket(B.col(p), B.col(i))).transpose() * E;
+      P[static_cast<std::size_t>(i)] = X.transpose() * AtE;
+    } else {
+      X.resize(6, m);  // column l: D [a_i(v_l), b_i], a_i(v) = sum_{p<i} v_p b_p
+      for (int l = 0; l < m; ++l) {
+        lie::Vec6 a = lie::Vec6::Zero();
+        for (int p = 0; p < i; ++p) a += E(p, l) * B.col(p);
+        X.col(l) = scaled(bracket(a, B.col(i)));
+      }
+      P[static_cast<std::size_t>(i)] = X.transpose() * AE;
+    }
+    auto& Pi = P[static_cast<std::size_t>(i)];
+    Pi += Pi.transpose().eval();
+  }
+  // Divided differences of phi' over the eigenvalue pairs (zero where neither is below s0^2).
+  Mat66 Phi(m, m);
+  const double s02 = margin * margin;
+  for (int k = 0; k < m; ++k) {
+    for (int l = 0; l < m; ++l) {
+      const double a = lambda(k), b = lambda(l);
+      if (a >= s02 && b >= s02) {
+        Phi(k, l) = 0.0;
+      } else if (std::abs(a - b) <= 1e-9 * std::max(a, b)) {
+        Phi(k, l) = d2phi(0.5 * (a + b));
+      } else {
+        Phi(k, l) = (dphi(a) - dphi(b)) / (a - b);
+      }
+    }
+  }
+  // Wide: the Gram matrix has m = 6 eigenvalues, all singular values; tall: m = nj = r.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxVariables, model::kMaxVariables> Hj(nj, nj);
+  for (int i = 0; i < nj; ++i)
+    for (int j = 0; j <= i; ++j)
+      Hj(i, j) = (Phi.array() * P[static_cast<std::size_t>(i)].array() * P[static_cast<std::size_t>(j)].array()).sum();
+  // The explicit second-order part, for each singular value below the margin:
+  // e_k^T G_ij e_k = 2 x_k . (A_ij w_k) + 2 X_i(:, k) . X_j(:, k), with (x_k, w_k) = (Js v_k, v_k)
+  // tall, (u_k, Js^T u_k) wide, and A_ij w = D ([[a_min(i,j)(w), b_j], b_i] + [a_i(w), [b_i, b_j]] (i < j)).
+  for (int k = 0; k < m; ++k) {
+    const double f1 = dphi(lambda(k));
+    if (f1 == 0.0) continue;
+    lie::Vec6 x;
+    VecN w(nj);
+    if (wide) {
+      x = E.col(k);
+      w = AtE.col(k);
+    } else {
+      x = AE.col(k);
+      w = E.col(k);
+    }
+    lie::Vec6 xd = x;
+    xd.tail<3>() *= inv_length;  // x . (D c) = (D x) . c
+    std::vector<lie::Vec6> a(static_cast<std::size_t>(nj) + 1, lie::Vec6::Zero());  // prefix sums a_p(w)
+    for (int p = 0; p < nj; ++p) a[static_cast<std::size_t>(p) + 1] = a[static_cast<std::size_t>(p)] + w(p) * B.col(p);
+    for (int i = 0; i < nj; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        // j <= i: min(i, j) = j, and the second term is absent (it needs i < j).
+        const lie::Vec6 Aw = bracket(bracket(a[static_cast<std::size_t>(j)], B.col(j)), B.col(i));
+        const double explicit_part = 2.0 * xd.dot(Aw) + 2.0 * XY[static_cast<std::size_t>(i)].col(k).dot(XY[static_cast<std::size_t>(j)].col(k));
+        Hj(i, j) += f1 * explicit_part;
+      }
+    }
+  }
+  Hj.triangularView<Eigen::StrictlyUpper>() = Hj.transpose();
+  H.bottomRightCorner(nj, nj) = Hj;
+  return H;
 }
 
 }  // namespace slithers::optim::detail

@@ -59,10 +59,14 @@ struct SingularityMargin {
   double cost(const model::RobotModel& model, const VecN& u, const Mat6N* J_body = nullptr, VecN* grad = nullptr,
               GaussNewtonFactor* gn = nullptr) const;
 
-  /// The cost's Hessian at u (n x n, zero on the base), by forward differences of the analytic
-  /// gradient over the joints (one gradient each), symmetrised. Exact where Gauss-Newton
-  /// (R R^T) is not: it carries the hinge's -w (s0 - sigma) d2 sigma, which a pinned hinge needs.
+  /// The cost's Hessian at u (n x n, zero on the base), in closed form from one
+  /// eigendecomposition of the Gram matrix (singularity.cpp). Exact where Gauss-Newton (R R^T)
+  /// is not: it carries the hinge's -w (s0 - sigma) d2 sigma, which a pinned hinge needs.
+  /// Where a singular value is below 1e-6 of the largest, hessian_by_differences().
   MatN hessian(const model::RobotModel& model, const VecN& u) const;
+  /// The same by forward differences of the analytic gradient over the joints (one gradient
+  /// each), symmetrised.
+  MatN hessian_by_differences(const model::RobotModel& model, const VecN& u) const;
 };
 
 }  // namespace slithers::optim::detail

@@ -167,6 +167,60 @@ TEST(SingularityMargin, HessianMatchesSecondDifferencesOfTheCost) {
   EXPECT_GE(checked, 20);
 }
 
+TEST(SingularityMargin, ClosedFormHessianMatchesDifferencesOfTheGradient) {
+  // SingularityMargin::hessian (closed form, from one eigendecomposition) against
+  // hessian_by_differences (forward differences of the analytic gradient) on random arms of 2 to
+  // 12 joints, tall (fewer than 6 joints), square and wide (more than 6), with the margin above
+  // one, several or all of the singular values, so that the divided differences between active
+  // and inactive ones (and between two active ones) are exercised.
+  std::mt19937 rng(kSeed + 5u);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  int checked = 0, several = 0;
+  for (int joints : {2, 3, 5, 6, 7, 8, 12}) {
+    for (int k = 0; k < 8; ++k) {
+      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kHolonomic, joints);
+      const int n = m.num_variables(), nb = m.num_base();
+      kinematics::VecN u = kinematics::VecN::Zero(n);
+      for (int i = nb; i < n; ++i) u(i) = 0.5 * angle(rng);
+      optim::detail::SingularityMargin margin;
+      margin.weight = 3.0;
+      margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
+      Eigen::MatrixXd Js = arm_body_jacobian(m, u.tail(joints));
+      Js.bottomRows<3>() *= margin.inv_length;
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
+      const int r = std::min(6, joints);
+      for (const double frac : {0.0, 0.4, 1.0}) {
+        margin.margin = sv(r - 1) + frac * (sv(0) - sv(r - 1)) + 0.02;
+        int below = 0;
+        for (int i = 0; i < r; ++i) below += sv(i) < margin.margin ? 1 : 0;
+        several += below >= 2 ? 1 : 0;
+        const auto H = margin.hessian(m, u);
+        const auto D = margin.hessian_by_differences(m, u);
+        ASSERT_EQ(H.rows(), n);
+        const double scale = D.lpNorm<Eigen::Infinity>();
+        EXPECT_GT(scale, 0.0) << joints << " joints, arm " << k;
+        EXPECT_LT((H - D).lpNorm<Eigen::Infinity>(), 1e-3 * (1e-3 + scale))
+            << joints << " joints, arm " << k << ", " << below << " singular values below the margin";
+        EXPECT_EQ(H.topRows(nb).norm() + H.leftCols(nb).norm(), 0.0);
+        EXPECT_EQ((H - H.transpose()).norm(), 0.0);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 7 * 8 * 3);
+  EXPECT_GE(several, 40);
+  optim::detail::SingularityMargin margin;
+  margin.weight = 3.0;
+  // Every singular value above the margin: no curvature at all.
+  const model::RobotModel six = testing::random_robot(rng, model::BaseKind::kFixed, 6);
+  margin.margin = 1e-6;
+  EXPECT_EQ(margin.hessian(six, kinematics::VecN::Constant(6, 0.3)).norm(), 0.0);
+  // One joint: its body column does not depend on its angle, so neither does the cost.
+  const model::RobotModel one = testing::random_robot(rng, model::BaseKind::kFixed, 1);
+  margin.margin = 10.0;
+  EXPECT_EQ(margin.hessian(one, kinematics::VecN::Constant(1, 0.3)).norm(), 0.0);
+}
+
 TEST(SingularityMeasure, GradientNearTheUr5eWristSingularity) {
   const auto m = *model::builtin_model("holonomic_ur5e");
   const int nb = m.num_base();

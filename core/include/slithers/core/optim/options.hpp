@@ -86,6 +86,12 @@ struct PlannerOptions {
   /// 60 rad/s^3 (1.7 before: its branch is chosen at rounding level in the start transient), and
   /// on the random robots (step_stats random --singularity 1000) 72.5 % of the steps after 1 s
   /// converge (88.9 % off): there the margin's gradient outweighs the pose penalty lambda_e.
+  /// Since (2026-12-25, the margin's Hessian in closed form): median 15-34 us, p99 48-232 us
+  /// (off: 5-12, <= 47), that helix at 1.7 rad/s^3 again; still the differential-drive
+  /// vertical helix at dt 0.1 at 13 rad/s^3 and the random robots at 72.5 % (median 25 us).
+  /// Tried and left: where a step with the margin does not converge, the step without it
+  /// (random robots 86.95 %, but the switches between the two put steady jerks of 20 and
+  /// 1259 rad/s^3 into two paper runs).
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
