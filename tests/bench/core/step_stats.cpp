@@ -24,6 +24,14 @@
 //   step_stats lookahead [--lookahead-iterations K]   the same with the lookahead planner's
 //                                            max_iterations at K (greedy keeps the default)
 //
+//   step_stats rates [--lookahead N]         tracking against the step duration: the paper's
+//                                            three paths on the four built-in robots, and 30
+//                                            random robots (the random mode's first 30, 3 s
+//                                            paths), each at dt 0.1, 0.02, 0.005 and 0.002:
+//                                            steps at the goal (pose error <= 2e-9; paper paths
+//                                            after 3 s, random ones after 1 s), largest error,
+//                                            steady joint jerk (paper paths), median step time
+//
 // --sl2qp plans with PlannerOptions::exact_penalty_subproblem (the alternative solver).
 // --singularity W plans with PlannerOptions::singularity_weight W (paper and random modes).
 // With --repeat R every run is planned R times (the plan is deterministic) and a step's time is
@@ -318,6 +326,70 @@ int run_lookahead(int lookahead, int repeat) {
   return 0;
 }
 
+/// Tracking against the step duration (see the header): the planner's terms are per step, so
+/// the same robot and path planned at a finer dt is a different problem.
+int run_rates(int lookahead) {
+  const double dts[] = {0.1, 0.02, 0.005, 0.002};
+  const auto at_goal = [](const optim::StepResult& s) { return std::max(s.position_error, s.rotation_error) <= 2e-9; };
+  fmt::print("lookahead {}; per dt: steps at the goal / steps (after 3 s), largest error (m), steady joint jerk (rad/s^3), median step (us)\n", lookahead);
+  fmt::print("{:<22} {:<17}", "robot", "path");
+  for (const double dt : dts) fmt::print(" | {:^34}", fmt::format("dt {}", dt));
+  fmt::print("\n");
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e", "husky_ur5e_limits", "holonomic_ur5e_limits"}) {
+    const auto m = *model::make_shared_model(*model::builtin_model(robot));
+    for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+      fmt::print("{:<22} {:<17}", robot, name);
+      for (const double dt : dts) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 10.0;
+        const auto path = *path::generate(name, gp);
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        opt.lookahead = lookahead;
+        const auto start = optim::zero_state(*m);
+        const auto steps = *optim::plan_all(m, path, opt, start);
+        int late = 0, good = 0;
+        double worst = 0.0;
+        std::vector<double> times;
+        for (const auto& st : steps) {
+          times.push_back(st.solve_time_us);
+          if (st.t < 3.0) continue;
+          ++late;
+          good += at_goal(st) ? 1 : 0;
+          worst = std::max(worst, st.position_error);
+        }
+        const auto mt = metrics::compute(*m, steps, start, 3.0);
+        fmt::print(" | {:>5}/{:<5} {:8.2e} {:7.1f} {:5.1f}", good, late, worst, mt.steady_max_joint_jerk, quantile(times, 0.5));
+      }
+      fmt::print("\n");
+    }
+  }
+  const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
+                                   model::BaseKind::kHolonomic};
+  fmt::print("{:<40}", "30 random robots, after 1 s");
+  for (const double dt : dts) {
+    std::size_t late = 0, good = 0, bound = 0;
+    for (int i = 0; i < 30; ++i) {
+      const auto c = testing::random_case(1000u + static_cast<unsigned>(i), kinds[i % 3], 6 + (i / 3) % 2, dt, 3.0);
+      optim::PlannerOptions opt;
+      opt.dt = c.dt;
+      opt.posture = c.posture;
+      opt.lookahead = lookahead;
+      const auto steps = optim::plan_all(c.model, c.path, opt, c.start).value();
+      for (const auto& st : steps) {
+        if (st.t < 1.0) continue;
+        ++late;
+        good += at_goal(st) ? 1u : 0u;
+        bound += !at_goal(st) && !st.active_bounds.empty() ? 1u : 0u;
+      }
+    }
+    fmt::print(" | {:6.2f} % at the goal ({} short at a bound)", 100.0 * static_cast<double>(good) / static_cast<double>(late), bound);
+  }
+  fmt::print("\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -343,13 +415,14 @@ int main(int argc, char** argv) {
     } else if (a == "--dump") {
       dump = true;
     } else {
-      fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
+      fmt::print(stderr, "usage: step_stats paper|random|lookahead|rates [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
       return 2;
     }
   }
   if (mode == "paper") return run_paper(repeat, dump);
   if (mode == "random") return run_random(cases, repeat, dump, lookahead_given ? lookahead : 1);
   if (mode == "lookahead") return run_lookahead(lookahead, repeat);
-  fmt::print(stderr, "usage: step_stats paper|random|lookahead [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
+  if (mode == "rates") return run_rates(lookahead_given ? lookahead : 1);
+  fmt::print(stderr, "usage: step_stats paper|random|lookahead|rates [--sl2qp] [--singularity W] [--repeat R] [--cases N] [--lookahead N] [--lookahead-iterations K] [--dump]\n");
   return 2;
 }
