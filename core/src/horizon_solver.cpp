@@ -703,6 +703,10 @@ class Horizon {
   auto Bxi_r(const Stage& st) const { return st.Bxi.middleRows(kXi0, nxi_); }
   auto Cx_r(const Stage& st) const { return st.Cx.middleCols(kXi0, nxi_); }
 
+  /// Stage i's headroom weight: HorizonProblem::kappa scaled by the stage's duration
+  /// (base_step_scale, as in the greedy step).
+  double kappa(int i) const { return p_.kappa * base_step_scale(p_.stages[static_cast<std::size_t>(i)].h); }
+
   lie::Vec6 error_of(int i, const lie::SE3& T, lie::Vec6* log_arg = nullptr) const {
     const HorizonStage& s = p_.stages[static_cast<std::size_t>(i)];
     if (p_.error_model == ErrorModel::kGeodesic) {
@@ -738,7 +742,7 @@ class Horizon {
   void separable_terms(const std::vector<VecN>& U, int i, int j, Fn&& fn) const {
     const double u0 = U[static_cast<std::size_t>(i)](j), u1 = hist(U, i, 1)(j), u2 = hist(U, i, 2)(j);
     const double h = p_.stages[static_cast<std::size_t>(i)].h;
-    const double wm = p_.wm(j), wp = p_.wp(j);
+    const double wm = p_.wm(j), wp = p_.wp(j) * (j < nb_ ? base_step_scale(h) : 1.0);
     fn(wm, std::array<double, 4>{1.0, -1.0, 0.0, 0.0}, u0 - u1);
     double wj = 0.0;
     if (p_.lambda_j > 0.0) {
@@ -762,7 +766,7 @@ class Horizon {
     if (p_.kappa > 0.0) {
       const VecN& u = U[static_cast<std::size_t>(i)];
       const auto over = (u - p_.soft_upper).cwiseMax(0.0).array() + (p_.soft_lower - u).cwiseMax(0.0).array();
-      v += 0.5 * p_.kappa * over.square().sum();
+      v += 0.5 * kappa(i) * over.square().sum();
     }
     if (p_.singularity.active()) v += p_.singularity.cost(m_, U[static_cast<std::size_t>(i)]);
     return v;
@@ -919,8 +923,8 @@ class Horizon {
         for (int j = 0; j < n_; ++j) {
           const double over = std::max(u(j) - p_.soft_upper(j), 0.0) - std::max(p_.soft_lower(j) - u(j), 0.0);
           if (over != 0.0) {
-            st.l(nx_ + j) += p_.kappa * over;
-            st.L(nx_ + j, nx_ + j) += p_.kappa;
+            st.l(nx_ + j) += kappa(i) * over;
+            st.L(nx_ + j, nx_ + j) += kappa(i);
           }
         }
       }

@@ -47,7 +47,7 @@ struct HorizonProblem {
   VecN wm, wp, posture;                   ///< squared motion and posture weights, posture
   double lambda_j = 0.0;
   VecN soft_lower, soft_upper;            ///< headroom interval (kappa > 0 only)
-  double kappa = 0.0;
+  double kappa = 0.0;                     ///< headroom weight at kCalibratedStep (each stage: base_step_scale)
   SingularityMargin singularity;          ///< on each stage's joints (singularity.hpp)
   /// mu of the squared error term 1/2 mu ||W e_i||^2 added to each stage's exact penalty.
   double error_weight = 0.0;

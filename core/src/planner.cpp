@@ -112,7 +112,7 @@ struct StepPlanner::Impl {
     hp.wp = options.lambda_p.cwiseProduct(options.lambda_p);
     hp.posture = options.posture;
     hp.lambda_j = options.lambda_j;
-    hp.kappa = problem.kappa;
+    hp.kappa = options.headroom_weight;  // scaled per stage by base_step_scale (horizon_solver.cpp)
     hp.singularity = problem.singularity;
     hp.soft_lower = problem.soft_lower;
     hp.soft_upper = problem.soft_upper;
@@ -215,7 +215,7 @@ struct StepPlanner::Impl {
     const VecN u1 = state.u;
     for (int i = 0; i < n; ++i) {
       const double wm = options.lambda_v(i) * options.lambda_v(i);
-      const double wp = options.lambda_p(i) * options.lambda_p(i);
+      const double wp = options.lambda_p(i) * options.lambda_p(i) * (i < nb ? detail::base_step_scale(h) : 1.0);
       double jerk_ref, jerk_scale;
       if (i < nb) {  // base velocity: jerk = (u - 2 u1 + u2) / h^2
         jerk_ref = 2.0 * u1(i) - u2(i);
@@ -232,7 +232,7 @@ struct StepPlanner::Impl {
     }
     p.soft_lower = VecN::Constant(n, -model::kInf);
     p.soft_upper = VecN::Constant(n, model::kInf);
-    p.kappa = options.headroom_weight;
+    p.kappa = options.headroom_weight * detail::base_step_scale(h);
     if (p.kappa > 0.0) {
       // The linear base velocities (every base variable after omega).
       for (int i = 1; i < nb; ++i) {

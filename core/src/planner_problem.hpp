@@ -18,6 +18,21 @@ using kinematics::VecN;
 inline constexpr double kBoundTolerance = 1e-9;
 inline double bound_slack(double bound) { return kBoundTolerance * (1.0 + std::abs(bound)); }
 
+/// The step duration the default weights are calibrated at (the paper's 0.1 s).
+inline constexpr double kCalibratedStep = 0.1;
+/// Scale of the terms on a base velocity's size (its posture term, which pulls it towards
+/// rest, and the headroom term) in a step of duration h: h / kCalibratedStep below it, 1 above.
+/// A base velocity moves the end effector by v h, so the pose term's pull on it is ~ h while a
+/// term on v itself is not; unscaled, below ~0.02 s the posture term outweighed the pose term
+/// and the base lagged its path with no bound active (husky_ur5e on the paper paths at dt
+/// 0.002: none of the steps after 3 s at the goal, errors growing to 5 m; step_stats rates).
+/// The joint terms (positions) and the base's motion term (v - v1, ~ its acceleration h) need
+/// no scale. Left at 1 above 0.1 s, where the paper's runs at 0.2 s were calibrated, and for a
+/// duration within round-off of it (a path's time differences: 0.3 - 0.2 < 0.1).
+inline double base_step_scale(double h) {
+  return h < kCalibratedStep * (1.0 - 1e-9) ? h / kCalibratedStep : 1.0;
+}
+
 /// One step's problem:  min_u  f(u) + || c(u) ||   s.t.  lower <= u <= upper,
 ///   f(u) = 1/2 sum_j hdiag_j (u_j - ref_j)^2   (motion + posture + jerk, all separable)
 ///          + sum_k 1/2 w max(0, s0 - sigma_k(q))^2  (singularity margin, singularity.hpp; not separable),

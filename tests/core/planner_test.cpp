@@ -148,6 +148,36 @@ TEST(Planner, BoundsRespectedEveryStepEveryCase) {
   }
 }
 
+TEST(Planner, FinerStepsTrackThePaperPathsToo) {
+  // The paper's paths on both robots with the paper's bounds, planned at 200 and 500 steps a
+  // second: after the start transient every step is at its goal, as at dt 0.1. Before the base's
+  // velocity terms were scaled with the step (planner_problem.hpp base_step_scale), the
+  // posture term held the base back: at dt 0.002 none of those steps was, errors grew to 5 m.
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    const auto m = builtin(robot);
+    for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
+      for (const double dt : {0.005, 0.002}) {
+        path::GeneratorParams gp;
+        gp.dt = dt;
+        gp.duration = 10.0;
+        const auto path = *path::generate(name, gp);
+        optim::PlannerOptions opt;
+        opt.dt = dt;
+        const auto steps = *optim::plan_all(m, path, opt, optim::zero_state(*m));
+        ASSERT_EQ(steps.size(), path.size());
+        int late = 0, at_goal = 0;
+        for (const auto& st : steps) {
+          if (st.t < 3.0) continue;
+          ++late;
+          at_goal += st.status == optim::StepStatus::kConverged && st.position_error <= 2e-9 && st.rotation_error <= 2e-9;
+        }
+        EXPECT_EQ(at_goal, late) << robot << " " << name << " dt " << dt;
+        EXPECT_EQ(metrics::compute(*m, steps, optim::zero_state(*m), 3.0).bound_violations, 0u) << robot << " " << name;
+      }
+    }
+  }
+}
+
 TEST(Planner, DeterministicBitForBit) {
   const Case c{"holonomic_ur5e", "sine", 0.1, -1, -1};
   const auto a = run(c), b = run(c);

@@ -46,7 +46,9 @@ struct PlannerOptions {
   lie::Vec6 lambda_e = lie::Vec6::Constant(25.0);
   /// Motion weights per variable (penalise u - u_{k-1}); empty = defaults (see resolve()).
   Eigen::VectorXd lambda_v;
-  /// Posture weights per variable (penalise u - posture); empty = defaults.
+  /// Posture weights per variable (penalise u - posture); empty = defaults. In a step shorter
+  /// than 0.1 s a base variable's weight is scaled by dt / 0.1 (planner.hpp), as is
+  /// headroom_weight.
   Eigen::VectorXd lambda_p;
   /// Posture per variable (base: velocities, normally 0; joints: positions). Empty = the model's
   /// home posture (RobotModel::home_posture) if it declares one, else the start state's joint

@@ -12,6 +12,12 @@
 ///        + sum_k 1/2 w_s max(0, s0 - sigma_k(q))^2         (singularity margin; default off)
 ///   s.t.  per-step box bounds (position, velocity, acceleration; see "Per-step box" below).
 ///
+/// The weights are per step, calibrated at the paper's dt of 0.1 s. In a shorter step h a base
+/// velocity moves the end effector by only v h, so the terms on a base velocity's size (its
+/// posture weight, pulling it towards rest, and kappa) are scaled by h / 0.1 (below 0.1 s only):
+/// the pose term's pull on the base keeps the balance it has at 0.1 s (planner_problem.hpp
+/// base_step_scale; step_stats rates).
+///
 /// Singularity margin (PlannerOptions::singularity_weight w_s, singularity_margin s0): sigma_k
 /// are the min(6, nj) singular values of the arm's body Jacobian (6 x nj, joints only: the base
 /// does not make the arm singular) with its linear rows divided by the arm's length L (the
