@@ -15,6 +15,7 @@
 #include "slithers/core/model/robot_model.hpp"
 #include "slithers/core/optim/planner.hpp"
 #include "slithers/core/path/path.hpp"
+#include "paper_runs.hpp"
 #include "slithers_test.hpp"
 
 namespace slithers {
@@ -157,10 +158,7 @@ TEST(Planner, FinerStepsTrackThePaperPathsToo) {
     const auto m = builtin(robot);
     for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
       for (const double dt : {0.005, 0.002}) {
-        path::GeneratorParams gp;
-        gp.dt = dt;
-        gp.duration = 10.0;
-        const auto path = *path::generate(name, gp);
+        const auto path = testing::paper_path(name, dt, 10.0);
         optim::PlannerOptions opt;
         opt.dt = dt;
         const auto steps = *optim::plan_all(m, path, opt, optim::zero_state(*m));

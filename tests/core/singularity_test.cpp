@@ -117,26 +117,41 @@ TEST(SingularityMargin, CostIsTheHingeOfEverySingularValueOnEitherSideOfTheMargi
   EXPECT_GT(active, 0);
 }
 
+/// A random arm on `base` at a random posture (each joint uniform in +-pi/2), a margin of
+/// weight 3 scaled to its arm length (the margin's width is the test's to set), and the singular
+/// values of its scaled body Jacobian, largest first.
+struct ArmAtPosture {
+  model::RobotModel model;
+  kinematics::VecN u;
+  optim::detail::SingularityMargin margin;
+  Eigen::VectorXd sv;
+};
+ArmAtPosture random_arm_at_posture(std::mt19937& rng, model::BaseKind base, int joints) {
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  ArmAtPosture a;
+  a.model = testing::random_robot(rng, base, joints);
+  const int n = a.model.num_variables(), nb = a.model.num_base();
+  a.u = kinematics::VecN::Zero(n);
+  for (int i = nb; i < n; ++i) a.u(i) = 0.5 * angle(rng);
+  a.margin.weight = 3.0;
+  a.margin.inv_length = 1.0 / optim::detail::arm_length_scale(a.model);
+  Eigen::MatrixXd Js = arm_body_jacobian(a.model, a.u.tail(joints));
+  Js.bottomRows<3>() *= a.margin.inv_length;
+  a.sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
+  return a;
+}
+
 TEST(SingularityMargin, HessianMatchesSecondDifferencesOfTheCost) {
   // SingularityMargin::hessian (forward differences of the analytic gradient) against central
   // second differences of the cost itself, on random arms with the hinge active on the smallest
   // singular value, 0.05 below the margin, and no singular value within 0.01 of it (the hinge's
   // second derivative jumps there).
   std::mt19937 rng(kSeed + 2u);
-  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   int checked = 0;
   for (int joints : {5, 6, 7, 8}) {
     for (int k = 0; k < 10; ++k) {
-      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kDifferentialDrive, joints);
+      auto [m, u, margin, sv] = random_arm_at_posture(rng, model::BaseKind::kDifferentialDrive, joints);
       const int n = m.num_variables(), nb = m.num_base();
-      kinematics::VecN u = kinematics::VecN::Zero(n);
-      for (int i = nb; i < n; ++i) u(i) = 0.5 * angle(rng);
-      optim::detail::SingularityMargin margin;
-      margin.weight = 3.0;
-      margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
-      Eigen::MatrixXd Js = arm_body_jacobian(m, u.tail(joints));
-      Js.bottomRows<3>() *= margin.inv_length;
-      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
       const int r = std::min(6, joints);
       margin.margin = sv(r - 1) + 0.05;
       bool clear = true;
@@ -174,20 +189,11 @@ TEST(SingularityMargin, ClosedFormHessianMatchesDifferencesOfTheGradient) {
   // one, several or all of the singular values, so that the divided differences between active
   // and inactive ones (and between two active ones) are exercised.
   std::mt19937 rng(kSeed + 5u);
-  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   int checked = 0, several = 0;
   for (int joints : {2, 3, 5, 6, 7, 8, 12}) {
     for (int k = 0; k < 8; ++k) {
-      const model::RobotModel m = testing::random_robot(rng, model::BaseKind::kHolonomic, joints);
+      auto [m, u, margin, sv] = random_arm_at_posture(rng, model::BaseKind::kHolonomic, joints);
       const int n = m.num_variables(), nb = m.num_base();
-      kinematics::VecN u = kinematics::VecN::Zero(n);
-      for (int i = nb; i < n; ++i) u(i) = 0.5 * angle(rng);
-      optim::detail::SingularityMargin margin;
-      margin.weight = 3.0;
-      margin.inv_length = 1.0 / optim::detail::arm_length_scale(m);
-      Eigen::MatrixXd Js = arm_body_jacobian(m, u.tail(joints));
-      Js.bottomRows<3>() *= margin.inv_length;
-      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues();
       const int r = std::min(6, joints);
       for (const double frac : {0.0, 0.4, 1.0}) {
         margin.margin = sv(r - 1) + frac * (sv(0) - sv(r - 1)) + 0.02;

@@ -340,10 +340,7 @@ int run_rates(int lookahead) {
     for (const char* name : {"vertical_helix", "sine", "horizontal_helix"}) {
       fmt::print("{:<22} {:<17}", robot, name);
       for (const double dt : dts) {
-        path::GeneratorParams gp;
-        gp.dt = dt;
-        gp.duration = 10.0;
-        const auto path = *path::generate(name, gp);
+        const auto path = testing::paper_path(name, dt, 10.0);
         optim::PlannerOptions opt;
         opt.dt = dt;
         opt.lookahead = lookahead;
