@@ -839,7 +839,7 @@ class Horizon {
     if (nb_ > 0) {
       lie::Vec6 lx = lie::Vec6::Zero();
       lx.segment(kXi0, nxi_) = lambda_next.head(nxi_);
-      st.Lc.block(0, 6, 6, nb_).noalias() += 0.5 * st.Axi.transpose() * bracket_matrix(lx) * st.Bxi;
+      st.Lc.block(0, 6, 6, nb_).noalias() += 0.5 * st.Axi.transpose() * bracket_matrix(lx) * st.Bxi.leftCols(nb_);
     }
     st.Lc.triangularView<Eigen::StrictlyLower>() = st.Lc.transpose();
   }
