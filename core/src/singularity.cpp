@@ -33,6 +33,14 @@ Gram gram_of(const Mat6N& Js) {
   return Js.cols() > 6 ? Gram(Js * Js.transpose()) : Gram(Js.transpose() * Js);
 }
 
+/// Every singular value of Js above `margin`, for G = gram_of(Js): G - margin^2 I positive
+/// definite (one Cholesky of at most 6 x 6).
+bool all_above(const Gram& G, double margin) {
+  Gram shifted = G;
+  shifted.diagonal().array() -= margin * margin;
+  return Eigen::LLT<Gram>(shifted).info() == Eigen::Success;
+}
+
 /// `G` is gram_of(Js).
 SingularTriplets singular_triplets(const Mat6N& Js, const Gram& G, bool vectors) {
   const int nj = static_cast<int>(Js.cols());
@@ -141,11 +149,7 @@ double SingularityMargin::cost(const model::RobotModel& model, const VecN& u, co
   // --singularity 1000 --repeat 3) no change, as their arms sit at the margin, where the SVD
   // (62 % of the time there, perf) is still needed.
   const Gram G = gram_of(Js);
-  {
-    Gram shifted = G;
-    shifted.diagonal().array() -= margin * margin;
-    if (Eigen::LLT<Gram>(shifted).info() == Eigen::Success) return 0.0;
-  }
+  if (all_above(G, margin)) return 0.0;
   const bool derivatives = grad != nullptr || gn != nullptr;
   const SingularTriplets svd = singular_triplets(Js, G, derivatives);
   double value = 0.0;
@@ -193,11 +197,7 @@ MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) c
   Mat6N Js = B;
   Js.bottomRows<3>() *= inv_length;
   const Gram G = gram_of(Js);
-  {
-    Gram shifted = G;
-    shifted.diagonal().array() -= margin * margin;
-    if (Eigen::LLT<Gram>(shifted).info() == Eigen::Success) return H;  // every singular value above the margin
-  }
+  if (all_above(G, margin)) return H;
   const Eigen::SelfAdjointEigenSolver<Gram> eig(G);
   const int m = static_cast<int>(G.rows());
   const int r = std::min(6, nj);
@@ -213,6 +213,8 @@ MatN SingularityMargin::hessian(const model::RobotModel& model, const VecN& u) c
   // a = b), so it stays finite where two singular values cross. The derivatives of the body
   // columns: d b_p / d q_i = [b_p, b_i] for i > p (singularity_measure), and so
   // d2 b_p / dq_i dq_j = [[b_p, b_j], b_i] (p < j) + [b_p, [b_i, b_j]] (i < j), for p < i.
+  // [a, b] = ad(a) b by its cross products (lie::ad's 6 x 6 product rounds differently, and the
+  // margin's plans on the differential-drive horizontal helix at dt 0.1 then take another branch).
   const auto bracket = [](const lie::Vec6& a, const lie::Vec6& b) {
     lie::Vec6 c;
     c.head<3>() = a.head<3>().cross(b.head<3>());
