@@ -9,8 +9,9 @@
 //                                            default greedy (lookahead 1): iterations and time
 //                                            distribution, convergence after the first second
 //                                            and after 3 s, the cases whose every step
-//                                            converges after each, and the steps outside a
-//                                            bound (45 before the braking side, planner.hpp)
+//                                            converges after each, the steps outside a
+//                                            bound (45 before the braking side, planner.hpp),
+//                                            and the steady (t >= 3 s) joint jerk over the cases
 //
 //   step_stats lookahead [--lookahead N]     greedy against lookahead N (default 10), in the same
 //                                            run: the twelve paper runs and the jump path
@@ -159,6 +160,9 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
   std::map<std::string, std::size_t> late_reasons;  // non-converged steps after 1 s, by status and bound kinds
   double worst_late = 0.0;
   std::string worst_case;
+  std::vector<double> steady_jerks;      // per case, t >= 3 s
+  std::vector<double> trajectory_jerks;  // the same of the trajectory each path was made from
+  int jerk_above_bound = 0;          // cases whose steady joint jerk exceeds a_max / dt of a joint with a bound
   const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
                                    model::BaseKind::kHolonomic};
   for (int i = 0; i < cases; ++i) {
@@ -174,6 +178,27 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
     if (g_singularity_weight >= 0.0) opt.singularity_weight = g_singularity_weight;
     const auto steps = plan_min_time(c.model, c.path, opt, c.start, repeat);
     violations += metrics::compute(*c.model, steps, c.start, 1.0).bound_violations;
+    // Smoothness: the largest joint jerk from 3 s on, against the same of the trajectory the
+    // path was made from (third differences of its joint positions) and against a_max / dt, the
+    // jerk of a bound's acceleration switched on or off in one step.
+    const double jerk = metrics::compute(*c.model, steps, c.start, 3.0).steady_max_joint_jerk;
+    steady_jerks.push_back(jerk);
+    double own = 0.0;
+    for (std::size_t k = 3; k < c.trajectory.size(); ++k) {
+      if (c.path[k].t < 3.0) continue;
+      for (int j = c.model->num_base(); j < c.model->num_variables(); ++j) {
+        const double d3 = c.trajectory[k](j) - 3.0 * c.trajectory[k - 1](j) + 3.0 * c.trajectory[k - 2](j) -
+                          c.trajectory[k - 3](j);
+        own = std::max(own, std::abs(d3) / (c.dt * c.dt * c.dt));
+      }
+    }
+    trajectory_jerks.push_back(own);
+    bool chatter = false;
+    for (int j = c.model->num_base(); j < c.model->num_variables(); ++j) {
+      const double a = c.model->variables[static_cast<std::size_t>(j)].max_acceleration;
+      chatter = chatter || (std::isfinite(a) && jerk > a / c.dt);
+    }
+    jerk_above_bound += chatter ? 1 : 0;
     if (verbose) {
       int conv = 0, total = 0, itmax = 0;
       double err = 0.0;
@@ -252,6 +277,11 @@ int run_random(int cases, int repeat, bool verbose, int lookahead) {
              100.0 * static_cast<double>(later_converged) / static_cast<double>(std::max<std::size_t>(later, 1)));
   fmt::print("cases with every step converged: after 1 s {} of {}, after 3 s {} of {}\n", cases_all_late, cases,
              cases_all_later, cases);
+  fmt::print("steady joint jerk (t >= 3 s, rad/s^3) over the cases: median {:.1f}  p90 {:.1f}  max {:.1f} "
+             "(the paths' own trajectories: median {:.1f}, max {:.1f}); cases above a bounded joint's a_max / dt: "
+             "{} of {}\n",
+             quantile(steady_jerks, 0.5), quantile(steady_jerks, 0.9), quantile(steady_jerks, 1.0),
+             quantile(trajectory_jerks, 0.5), quantile(trajectory_jerks, 1.0), jerk_above_bound, cases);
   return 0;
 }
 
