@@ -80,6 +80,28 @@ constexpr double kSqpRetryResidual = 0.5;
 constexpr double kFarResidual = 1.0;
 /// Largest move (max norm, rad or m) over which the singularity margin's Hessian is reused.
 constexpr double kMarginHessianLag = 0.05;
+/// The singularity margin never outweighs a reachable pose. Near a singular configuration the
+/// margin's gradient has a part that only a pose error can pay for: the QP's multiplier grows
+/// past the unit ball, the SQP step no longer descends phi = f + ||c||, and the penalty iteration
+/// then ended the step at a pose error where the margin was lower (measured at weight 1000:
+/// single steps to goals reachable in one step, 200 random arms of 6 joints on every base kind,
+/// margin 0.1: 172 converged; step_stats random --singularity 1000: 72.4 % of the steps after 1 s
+/// converged against 88.5 % without the margin). So where the SQP step passes the test without
+/// the margin's share of the multiplier (reachable_without_margin), it is taken, on the merit
+/// f + nu ||c|| with nu = kMarginPenaltyFactor ||y|| (never lowered within a step), along which
+/// it descends (Nocedal & Wright §18.3: nu > ||y||). Measured with it: those 200 steps all
+/// converged (197 at margin 0.3, the misses on mobile bases); random robots 79.9 % (6 steps at
+/// max_iterations, 5 before); the twelve paper runs with the same statuses and RMSE but the
+/// differential-drive vertical helix at dt 0.1 (its steady jerk 13.2 -> 9.8 rad/s^3, RMSE
+/// 0.0561 -> 0.0560), step times the same within the noise (step_stats paper --singularity
+/// 1000). The descent test without the margin is used only within kFarResidual of the goal: in a
+/// start transient it took steps of a raised merit between penalty steps on phi, and the
+/// differential-drive sine at dt 0.2 ran its first step to the 200-iteration cap. Tried and
+/// left: the penalty iteration without the margin as well (the best effort point as without
+/// it): random robots 87.1 %, but the holonomic sine's plan then reaches wrist_2 = 0 in its start
+/// transient as without the margin, where the hinge's gradient flips sign and the steps cross
+/// it (9 steps at the cap, steady jerk 60 rad/s^3).
+constexpr double kMarginPenaltyFactor = 1.01;
 
 class Solver : SqpSolverBase {
  public:
@@ -131,11 +153,19 @@ class Solver : SqpSolverBase {
       // With ||y|| > 1 the SQP step is still taken where it descends phi (slope g^T d - ||c||
       // < 0, as the constraint's linearisation is met): far from the solution, the linearised
       // QP's multiplier exceeds 1 transiently while the step itself is good.
-      sqp = sqp && (y_qp.norm() <= kMaxMultiplier || g.dot(d) - cn < 0.0);
+      const bool descends = sqp && (y_qp.norm() <= kMaxMultiplier || g.dot(d) - cn < 0.0);
+      // Else, with the singularity margin active, the same test without the margin's share
+      // (kMarginPenaltyFactor): if that passes, the step is taken on the merit f + nu ||c||.
+      double nu = 1.0;
+      if (sqp && !descends && gn.size() > 0 && reachable_without_margin(u, g, d, y_qp, cn)) {
+        nu_ = std::max(nu_, kMarginPenaltyFactor * y_qp.norm());
+        if (g.dot(d) - nu_ * cn < 0.0) nu = nu_;
+      }
+      sqp = descends || nu > 1.0;
       if (sqp) {
         penalty_run_ = 0;
         y = y_qp;
-        slope = g.dot(d) - cn;
+        slope = g.dot(d) - nu * cn;
       } else {
         y = c_ / cn;  // the exact penalty's multiplier when c != 0
         exact_ = ++penalty_run_ > kAnalyticPenaltyIterations || penalty_local_;
@@ -196,7 +226,7 @@ class Solver : SqpSolverBase {
         sqp = false;
       }
       double alpha = 1.0;
-      const bool stepped = line_search(u, d, slope, p_.f(u) + cn, sqp, &alpha);
+      const bool stepped = line_search(u, d, slope, p_.f(u) + nu * cn, sqp, &alpha, nu);
       if (penalty) {
         penalty_local_ = !clipped && (alpha == 1.0 || !exact_);
         penalty_far_ = clipped && cn > kFarResidual;
@@ -240,7 +270,21 @@ class Solver : SqpSolverBase {
     return gamma;
   }
 
+  /// Whether the SQP step d (multiplier y for the gradient g) would pass run()'s test if f had
+  /// no singularity margin: the multiplier without the margin's share, y + M^-1 X^T g_margin
+  /// (the QP's multiplier is linear in g: y = M^-1 (rhs - X^T g) on its free variables, with
+  /// the last QP's M = Jc_F H_F^-1 Jc_F^T and X = H_F^-1 Jc_F^T), inside the unit ball, or,
+  /// within kFarResidual of the goal, the step descending that f's phi.
+  bool reachable_without_margin(const VecN& u, const VecN& g, const VecN& d, const lie::Vec6& y, double cn) {
+    const VecN g_plain = p_.grad_separable(u);
+    VecN gm(nfree_);
+    for (int a = 0; a < nfree_; ++a) gm(a) = g(free_[a]) - g_plain(free_[a]);
+    const lie::Vec6 y_plain = y + ldlt_.solve(X_.transpose() * gm);
+    return y_plain.norm() <= kMaxMultiplier || (cn <= kFarResidual && g_plain.dot(d) - cn < 0.0);
+  }
+
   int penalty_run_ = 0;  // consecutive penalty iterations
+  double nu_ = 1.0;      // the merit's penalty parameter for steps the margin alone turned down
   bool exact_ = false;  // the last penalty direction used the exact Hessian
   double cn_at_sqp_ = 0.0;  // ||c|| where the SQP direction was last tried
   /// The last penalty step was inside the trust region and either whole (not cut by the line

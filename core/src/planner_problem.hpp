@@ -72,13 +72,18 @@ struct StepProblem {
   /// f's gradient; `J_body`: the step's body Jacobian at u if at hand (saves the margin's own);
   /// `gn`: receives the margin's Gauss-Newton factor (size 0 where it is inactive).
   VecN grad_f(const VecN& u, const Mat6N* J_body = nullptr, GaussNewtonFactor* gn = nullptr) const {
-    VecN g = hdiag.cwiseProduct(u - ref);
-    if (kappa > 0.0) g += kappa * ((u - soft_upper).cwiseMax(0.0) - (soft_lower - u).cwiseMax(0.0));
+    VecN g = grad_separable(u);
     if (singularity.active()) {
       singularity.cost(*model, u, J_body, &g, gn);
     } else if (gn != nullptr) {
       gn->resize(0, 0);
     }
+    return g;
+  }
+  /// The separable part's gradient: grad_f without the singularity margin.
+  VecN grad_separable(const VecN& u) const {
+    VecN g = hdiag.cwiseProduct(u - ref);
+    if (kappa > 0.0) g += kappa * ((u - soft_upper).cwiseMax(0.0) - (soft_lower - u).cwiseMax(0.0));
     return g;
   }
   VecN hess_f(const VecN& u) const {

@@ -74,13 +74,18 @@ class SqpSolverBase {
     return false;
   }
 
-  double merit(const VecN& u) const { return p_.f(u) + (p_.weights.asDiagonal() * p_.error(u)).norm(); }
+  /// The merit f + nu ||c||: the exact penalty phi at nu = 1 (newton_solver.cpp raises nu only
+  /// for an SQP step that the singularity margin alone would have turned down).
+  double merit(const VecN& u, double nu = 1.0) const {
+    return p_.f(u) + nu * (p_.weights.asDiagonal() * p_.error(u)).norm();
+  }
 
   /// Armijo backtracking on phi. For a full SQP step that phi rejects (the Maratos effect: the
   /// constraint's curvature raises ||c|| at second order), first tries the second-order
   /// correction d_soc = -H^-1 Jc^T M^-1 c(u + d) (Nocedal & Wright §15.6, Eq. (15.36)), with the
   /// last QP system (X_, ldlt_, free_). `alpha_out`, if given, receives the step fraction taken
-  /// by backtracking (left unchanged when the full or the corrected step is accepted).
+  /// by backtracking (left unchanged when the full or the corrected step is accepted). `nu`: the
+  /// merit's penalty parameter (merit()), the same in phi0 and slope.
   /// Tried and left (2026-12-24): up to two more corrections with the same system while each
   /// halves ||c|| (a chord Newton projection back onto c = 0). A random differential-drive step
   /// that crawled along a curved constraint (SQP steps of 0.15 rad leaving ||c|| at 0.17, the
@@ -88,11 +93,12 @@ class SqpSolverBase {
   /// slowest step 544 -> 372 us, everything else the same (step_stats paper, random); but the
   /// paper error model's steady steps on the differential-drive horizontal helix, which move with
   /// any change, reached 1.05e-5 m (Planner.PaperErrorModelTracksToo: 1e-6).
-  bool line_search(VecN& u, const VecN& d, double slope, double phi0, bool sqp, double* alpha_out = nullptr) {
+  bool line_search(VecN& u, const VecN& d, double slope, double phi0, bool sqp, double* alpha_out = nullptr,
+                   double nu = 1.0) {
     if (sqp) {
       const VecN full = p_.clamp(u + d);
       const lie::Vec6 c_full = p_.weights.asDiagonal() * p_.error(full);
-      const double phi_full = p_.f(full) + c_full.norm();
+      const double phi_full = p_.f(full) + nu * c_full.norm();
       if (std::isfinite(phi_full) && phi_full <= phi0 + kArmijo * slope) {
         u = full;
         return true;
@@ -101,7 +107,7 @@ class SqpSolverBase {
       VecN corr = VecN::Zero(n_);
       for (int a = 0; a < nfree_; ++a) corr(free_[a]) = corr_f(a);
       const VecN soc = p_.clamp(u + d + corr);
-      if (merit(soc) <= phi0 + kArmijo * slope) {
+      if (merit(soc, nu) <= phi0 + kArmijo * slope) {
         u = soc;
         return true;
       }
@@ -109,7 +115,7 @@ class SqpSolverBase {
     double alpha = 1.0;
     for (int k = 0; k < kMaxBacktracks; ++k, alpha *= 0.5) {
       const VecN trial = p_.clamp(u + alpha * d);
-      const double phi = merit(trial);
+      const double phi = merit(trial, nu);
       if (std::isfinite(phi) && phi <= phi0 + kArmijo * alpha * slope) {
         u = trial;
         if (alpha_out != nullptr) *alpha_out = alpha;

@@ -394,6 +394,55 @@ TEST(SingularityMargin, ClosedLoopWithJointNoiseKeepsItsBranch) {
   }
 }
 
+/// The margin never outweighs a goal within reach (newton_solver.cpp, kMarginPenaltyFactor): one
+/// step from a random posture of a random arm (6 joints, every base kind) to the pose of a
+/// nearby state inside its box, at the measured weight. Every step converges, at the margin
+/// measured here and, on a fixed base, where the arm has no redundancy for the margin to use,
+/// at a margin 3x as wide. Before, near a singular configuration the margin's gradient took
+/// the QP's multiplier out of the unit ball and the penalty iteration ended such a step at a
+/// pose error: 19 of the 150 steps at margin 0.1 and 28 of the 50 at 0.3. The hinge is active
+/// at most of the starts (141 of the 200), so the steps test it.
+TEST(SingularityMargin, NeverOutweighsAGoalWithinReach) {
+  std::mt19937 rng(kSeed + 7u);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const model::BaseKind kinds[] = {model::BaseKind::kFixed, model::BaseKind::kDifferentialDrive,
+                                   model::BaseKind::kHolonomic};
+  int steps = 0, active = 0;
+  for (int k = 0; k < 150; ++k) {
+    const model::BaseKind kind = kinds[k % 3];
+    auto m = *model::make_shared_model(testing::random_robot(rng, kind, 6, false));
+    const int n = m->num_variables(), nb = m->num_base();
+    optim::State start = optim::zero_state(*m);
+    for (int i = nb; i < n; ++i) {
+      const auto& p = m->variables[static_cast<std::size_t>(i)].position;
+      const double lo = std::max(p.lower, -3.0), hi = std::min(p.upper, 3.0);
+      start.u(i) = lo + (hi - lo) * (0.2 + 0.6 * u01(rng));
+    }
+    kinematics::VecN u = start.u;  // 0.2 rad/s or m/s at most: inside every box
+    for (int i = 0; i < n; ++i) u(i) = (i < nb ? 0.0 : u(i)) + (i < nb ? 0.1 : 0.02) * (2.0 * u01(rng) - 1.0);
+    const lie::SE3 goal = kinematics::step_fk(*m, start.world_T_base, u, 0.1);
+    const double s = singularity_measure(arm_body_jacobian(*m, start.u.tail(n - nb)),
+                                         1.0 / optim::detail::arm_length_scale(*m));
+    for (const double margin : {kMargin, 3.0 * kMargin}) {
+      if (margin > kMargin && kind != model::BaseKind::kFixed) continue;
+      optim::PlannerOptions o;
+      o.singularity_weight = kWeight;
+      o.singularity_margin = margin;
+      o.posture = start.u;
+      auto planner = optim::StepPlanner::create(m, o, start);
+      ASSERT_TRUE(planner.ok()) << planner.error().message;
+      const optim::StepResult r = planner->step(goal, 0.0, 0.1);
+      EXPECT_EQ(r.status, optim::StepStatus::kConverged)
+          << model::to_string(kind) << " arm " << k << ", margin " << margin << ", s(q) = " << s << ": error "
+          << r.position_error << " m, " << r.rotation_error << " rad";
+      ++steps;
+      active += s < margin ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(steps, 200);
+  EXPECT_GE(active, 120) << "the hinge active at too few starts to test it";
+}
+
 }  // namespace
 }  // namespace slithers
 

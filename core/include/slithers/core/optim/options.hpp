@@ -94,6 +94,11 @@ struct PlannerOptions {
   /// Tried and left: where a step with the margin does not converge, the step without it
   /// (random robots 86.95 %, but the switches between the two put steady jerks of 20 and
   /// 1259 rad/s^3 into two paper runs).
+  /// Since (2026-12-25, newton_solver.cpp kMarginPenaltyFactor: the margin no longer outweighs a
+  /// goal within reach, SQP steps taken where they pass without the margin's share of the
+  /// multiplier): random robots 79.9 % (the rest where a step is out of reach, whose best effort
+  /// the margin still moves), the differential-drive vertical helix at dt 0.1 at 9.8 rad/s^3, the
+  /// other paper runs the same.
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
