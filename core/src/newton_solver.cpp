@@ -83,15 +83,15 @@ constexpr double kMarginHessianLag = 0.05;
 /// The singularity margin never outweighs a reachable pose. Near a singular configuration the
 /// margin's gradient has a part that only a pose error can pay for: the QP's multiplier grows
 /// past the unit ball, the SQP step no longer descends phi = f + ||c||, and the penalty iteration
-/// then ended the step at a pose error where the margin was lower (measured at weight 1000:
-/// single steps to goals reachable in one step, 200 random arms of 6 joints on every base kind,
-/// margin 0.1: 172 converged; step_stats random --singularity 1000: 72.4 % of the steps after 1 s
-/// converged against 88.5 % without the margin). So where the SQP step passes the test without
-/// the margin's share of the multiplier (reachable_without_margin), it is taken, on the merit
+/// then ended the step at a pose error where the margin was lower (measured at weight 1000: of
+/// the 200 one-step goals within reach of SingularityMargin.NeverOutweighsAGoalWithinReach, 153
+/// converged; step_stats random --singularity 1000: 72.4 % of the steps after 1 s converged
+/// against 88.5 % without the margin). So where the SQP step passes the test without the
+/// margin's share of the multiplier (reachable_without_margin), it is taken, on the merit
 /// f + nu ||c|| with nu = kMarginPenaltyFactor ||y|| (never lowered within a step), along which
 /// it descends (Nocedal & Wright §18.3: nu > ||y||). Measured with it: those 200 steps all
-/// converged (197 at margin 0.3, the misses on mobile bases); random robots 79.9 % (6 steps at
-/// max_iterations, 5 before); the twelve paper runs with the same statuses and RMSE but the
+/// converge; random robots 79.9 % (6 steps at max_iterations, 5 before; the rest are steps out of
+/// reach, whose best effort the margin moves); the twelve paper runs with the same statuses and RMSE but the
 /// differential-drive vertical helix at dt 0.1 (its steady jerk 13.2 -> 9.8 rad/s^3, RMSE
 /// 0.0561 -> 0.0560), step times the same within the noise (step_stats paper --singularity
 /// 1000). The descent test without the margin is used only within kFarResidual of the goal: in a
