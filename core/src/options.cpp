@@ -62,8 +62,8 @@ Result<ResolvedOptions> resolve(const PlannerOptions& in, const model::RobotMode
   PlannerOptions o = in;
   const int n = model.num_variables();
   const int nb = model.num_base();
-  if (!std::isfinite(o.dt) || o.dt <= 0.0 || o.dt > 60.0)
-    return invalid_field("dt", fmt::format("must be in (0, 60] s, got {}", o.dt));
+  if (!(o.dt > 0.0 && o.dt <= path::kMaxStepDuration))
+    return invalid_field("dt", fmt::format("must be in (0, {}] s, got {}", path::kMaxStepDuration, o.dt));
   for (int i = 0; i < 6; ++i) {
     if (!std::isfinite(o.lambda_e(i)) || o.lambda_e(i) <= 0.0)
       return invalid_field(fmt::format("lambda_e[{}]", i), fmt::format("must be finite and > 0, got {}", o.lambda_e(i)));

@@ -94,8 +94,8 @@ Result<Path> generate(std::string_view name, const GeneratorParams& params, std:
     return invalid_field(
         "name", fmt::format("unknown generator '{}', expected one of vertical_helix, sine, horizontal_helix", name));
   }
-  if (!std::isfinite(params.dt) || params.dt <= 0.0) {
-    return invalid_field("dt", fmt::format("must be finite and > 0 (s), got {}", params.dt));
+  if (!(params.dt > 0.0 && params.dt <= kMaxStepDuration)) {
+    return invalid_field("dt", fmt::format("must be in (0, {}] s, got {}", kMaxStepDuration, params.dt));
   }
   if (!std::isfinite(params.duration) || params.duration < params.dt) {
     return invalid_field("duration",
@@ -132,6 +132,10 @@ Status validate(const Path& path) {
     if (!std::isfinite(p.t)) return invalid_field(at("t"), fmt::format("must be finite, got {}", p.t));
     if (i > 0 && !(p.t > path[i - 1].t)) {
       return invalid_field(at("t"), fmt::format("times must strictly increase, got {} after {}", p.t, path[i - 1].t));
+    }
+    if (i > 0 && !(p.t - path[i - 1].t <= kMaxStepDuration)) {
+      return invalid_field(at("t"), fmt::format("{} s after the previous pose (t = {}): a step lasts at most {} s",
+                                                p.t - path[i - 1].t, path[i - 1].t, kMaxStepDuration));
     }
     if (!p.pose.translation().allFinite()) return invalid_field(at("pose.translation"), "must be finite");
     const Mat3& R = p.pose.rotation();

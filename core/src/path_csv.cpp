@@ -106,6 +106,10 @@ Result<Path> read_path(std::istream& in, std::string_view source_name) {
                                        "strictly increase",
                                        v[0], out.back().t, previous_line));
     }
+    if (!out.empty() && !(v[0] - out.back().t <= path::kMaxStepDuration)) {
+      return fail(line_no, fmt::format("t = {} is {} s after the previous t = {} (line {}): a step lasts at most {} s",
+                                       v[0], v[0] - out.back().t, out.back().t, previous_line, path::kMaxStepDuration));
+    }
     Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
     const double norm = q.norm();
     if (!(std::abs(norm - 1.0) <= kQuatNormTolerance)) {

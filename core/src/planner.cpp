@@ -241,12 +241,13 @@ struct StepPlanner::Impl {
         p.soft_upper(i) = options.headroom * v.upper;
       }
     }
-    // The horizon: this goal and the preview's first lookahead - 1 (while their times increase).
+    // The horizon: this goal and the preview's first lookahead - 1 (while their times increase,
+    // by at most kMaxStepDuration).
     int stages = 1;
     if (options.lookahead > 1) {
       double t_before = t;
       for (const auto& g : preview) {
-        if (stages >= options.lookahead || !(g.t > t_before) || !std::isfinite(g.t)) break;
+        if (stages >= options.lookahead || !(g.t > t_before && g.t - t_before <= path::kMaxStepDuration)) break;
         t_before = g.t;
         ++stages;
       }
@@ -365,13 +366,22 @@ StepPlanner StepPlanner::from_checked(std::shared_ptr<const model::RobotModel> m
   return StepPlanner(std::move(impl));
 }
 
+namespace {
+
+/// step()'s duration: options.dt for dt <= 0 (or NaN), at most kMaxStepDuration.
+double step_dt(double dt, double options_dt) {
+  return dt > 0.0 ? std::min(dt, path::kMaxStepDuration) : options_dt;
+}
+
+}  // namespace
+
 StepResult StepPlanner::step(const lie::SE3& world_T_goal, double t, double dt) {
-  return impl_->step(world_T_goal, t, dt > 0.0 ? dt : impl_->options.dt, {});
+  return impl_->step(world_T_goal, t, step_dt(dt, impl_->options.dt), {});
 }
 
 StepResult StepPlanner::step(const lie::SE3& world_T_goal, double t, double dt,
                              std::span<const path::TimedPose> preview) {
-  return impl_->step(world_T_goal, t, dt > 0.0 ? dt : impl_->options.dt, preview);
+  return impl_->step(world_T_goal, t, step_dt(dt, impl_->options.dt), preview);
 }
 
 Status StepPlanner::set_measured_state(const State& measured) {

@@ -150,10 +150,15 @@ Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t inde
   step.t = goal.t();
   step.dt = index == 0 ? first_dt : goal.t() - last_t;
   if (goal.has_dt()) {
-    if (!std::isfinite(goal.dt()) || !(goal.dt() > 0.0)) {
-      return invalid_argument(fmt::format("{}.dt: must be finite and > 0 (s), got {}", field, goal.dt()));
+    if (!(goal.dt() > 0.0 && goal.dt() <= path::kMaxStepDuration)) {
+      return invalid_argument(
+          fmt::format("{}.dt: must be in (0, {}] s, got {}", field, path::kMaxStepDuration, goal.dt()));
     }
     step.dt = goal.dt();
+  } else if (!(step.dt <= path::kMaxStepDuration)) {
+    return invalid_argument(fmt::format("{}.t: {} s after the previous goal (t = {}): a step lasts at most {} s "
+                                        "(or set {}.dt)",
+                                        field, step.dt, last_t, path::kMaxStepDuration, field));
   }
   if (goal.has_measured()) {
     auto measured = convert::state_from_proto(goal.measured(), model, field + ".measured");
@@ -174,6 +179,11 @@ Result<TrackStep> prepare_track_goal(const v1::TrackGoal& goal, std::size_t inde
       return invalid_argument(fmt::format("{}.t: must be after {} ({}), got {}", f,
                                           i == 0 ? field + ".t" : fmt::format("{}.preview[{}].t", field, i - 1),
                                           before, p.t()));
+    }
+    if (!(p.t() - before <= path::kMaxStepDuration)) {
+      return invalid_argument(fmt::format("{}.t: {} s after {} ({}): a step lasts at most {} s", f, p.t() - before,
+                                          i == 0 ? field + ".t" : fmt::format("{}.preview[{}].t", field, i - 1),
+                                          before, path::kMaxStepDuration));
     }
     if (!p.has_pose()) return invalid_argument(fmt::format("{}.pose: required (world_T_goal)", f));
     auto preview_pose = convert::pose_from_proto(p.pose(), f + ".pose");

@@ -780,6 +780,41 @@ TEST(Lookahead, AShortPreviewIsNotExtendedAndAShrinkingOneIs) {
   }
 }
 
+TEST(Planner, AStepLastsAtMostTheLongestStepDuration) {
+  // A step of infinite duration (a Track goal's t minus the previous one can overflow) integrated
+  // the base velocities to a non-finite pose (the fuzzer's). step() takes at most
+  // kMaxStepDuration, and a horizon ends before a preview goal further ahead than that.
+  for (const char* robot : {"husky_ur5e", "holonomic_ur5e"}) {
+    const auto m = builtin(robot);
+    const lie::SE3 goal(lie::Mat3::Identity(), lie::Vec3(3.0, 1.0, 0.5));
+    const auto planned = [&](double dt, int lookahead, std::span<const path::TimedPose> preview) {
+      optim::PlannerOptions opt;
+      opt.lookahead = lookahead;
+      auto planner = std::move(optim::StepPlanner::create(m, opt, optim::zero_state(*m))).value();
+      return planner.step(goal, 0.0, dt, preview);
+    };
+    const double inf = std::numeric_limits<double>::infinity();
+    const auto longest = planned(path::kMaxStepDuration, 1, {});
+    for (const double dt : {inf, 1e300}) {
+      const auto r = planned(dt, 1, {});
+      EXPECT_TRUE(r.world_T_base.matrix().allFinite()) << robot << " dt " << dt;
+      EXPECT_EQ(r.u, longest.u) << robot << " dt " << dt;
+    }
+    // A preview goal 1e308 s after the one before it: the horizon ends before it.
+    const std::vector<path::TimedPose> far = {{0.1, goal}, {1e308, goal}};
+    const auto r = planned(0.1, 5, far);
+    EXPECT_EQ(r.horizon, 2) << robot;
+    EXPECT_TRUE(r.u.allFinite() && r.world_T_base.matrix().allFinite()) << robot;
+    // From t = -1e308 to the first preview goal at 0.1 s: the spacing overflows to infinity.
+    optim::PlannerOptions opt;
+    opt.lookahead = 5;
+    auto planner = std::move(optim::StepPlanner::create(m, opt, optim::zero_state(*m))).value();
+    const auto g = planner.step(goal, -1e308, 0.1, far);
+    EXPECT_EQ(g.horizon, 1) << robot;
+    EXPECT_TRUE(g.u.allFinite() && g.world_T_base.matrix().allFinite()) << robot;
+  }
+}
+
 TEST(Lookahead, PlansTheLargestModels) {
   // model::kMaxVariables variables on every base kind. A stage's pose-chain columns, 6 + n of
   // them, overflowed a buffer sized for kMaxVariables once a model had more than 18 variables (an

@@ -142,6 +142,8 @@ TEST(PathGenerators, RejectsBadParameters) {
   EXPECT_THAT(err("sine", {20.0, 0.0}), HasSubstr("dt: must"));
   EXPECT_THAT(err("sine", {20.0, -0.1}), HasSubstr("dt: must"));
   EXPECT_THAT(err("sine", {20.0, nan}), HasSubstr("dt: must"));
+  EXPECT_THAT(err("sine", {120.0, 60.5}), HasSubstr("dt: must be in (0, 60] s, got 60.5"));
+  EXPECT_TRUE(generate("sine", {120.0, kMaxStepDuration}).ok());
   EXPECT_THAT(err("sine", {0.05, 0.1}), HasSubstr("duration: must"));
   EXPECT_THAT(err("sine", {inf, 0.1}), HasSubstr("duration: must"));
   EXPECT_THAT(err("sine", {20.0, 0.1, inf, 0.25}), HasSubstr("a: must"));
@@ -231,6 +233,9 @@ TEST(PathCsv, RejectsBadFilesWithLineNumbers) {
       {h + "0,0,0,0,1,0,0,0,9\n", "test.csv:2:|expected 8 columns|got 9"},
       {h + "0,0,0,0,1,0,0,0\n\n0,0,0,0,1,0,0,0\n", "test.csv:4:|t = 0 is not greater than the previous t = 0 (line 2)"},
       {h + "1,0,0,0,1,0,0,0\n0.5,0,0,0,1,0,0,0\n", "test.csv:3:|t = 0.5 is not greater than the previous t = 1"},
+      // A step longer than kMaxStepDuration, and one whose length overflows to infinity.
+      {h + "1,0,0,0,1,0,0,0\n61.5,0,0,0,1,0,0,0\n", "test.csv:3:|t = 61.5 is 60.5 s after the previous t = 1 (line 2)|at most 60 s"},
+      {h + "-1e308,0,0,0,1,0,0,0\n1e308,0,0,0,1,0,0,0\n", "test.csv:3:|is inf s after the previous t = -1e+308"},
       {h + "0,0,0,0,0.5,0,0,0\n", "test.csv:2:|norm 0.5|within 0.001"},
       {h + "0,0,0,0,1,0,0.1,0\n", "test.csv:2:|quaternion|norm 1.00498"},
       {h + "0,0,0,0,0,0,0,0\n", "test.csv:2:|norm 0,"},
@@ -303,6 +308,15 @@ TEST(PathValidate, NamesTheBrokenField) {
   nan_rotation(1, 2) = std::nan("");
   EXPECT_THAT(msg({{0.0, SE3(nan_rotation, Vec3::Zero())}}), HasSubstr("path.poses[0].pose.rotation: must be finite"));
   EXPECT_TRUE(validate({good, {0.1, SE3()}}).ok());
+  // At most kMaxStepDuration between poses: beyond it (here the difference of two finite times
+  // overflows) a step integrates the base to a non-finite pose.
+  EXPECT_TRUE(validate({good, {kMaxStepDuration, SE3()}}).ok());
+  EXPECT_THAT(msg({good, {60.5, SE3()}}),
+              HasSubstr("path.poses[1].t: 60.5 s after the previous pose (t = 0): a step lasts at most 60 s"));
+  EXPECT_THAT(msg({{-1e308, SE3()}, {1e308, SE3()}}), HasSubstr("path.poses[1].t: inf s after the previous pose"));
+  EXPECT_EQ(first_step_duration(0.0, 61.0), kDefaultStepDuration);  // validate() reports the path
+  EXPECT_EQ(first_step_duration(-1e308, 1e308), kDefaultStepDuration);
+  EXPECT_EQ(first_step_duration(0.0, 60.0), 60.0);
 }
 
 }  // namespace

@@ -98,13 +98,23 @@ TEST_F(ServiceErrors, BadPosesNameTheirIndex) {
   req = explicit_request(0);
   req.mutable_path()->mutable_poses();
   EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT, "path.poses.poses: must contain at least one pose"));
+
+  // Finite times whose difference overflows: a step of infinite duration.
+  req = explicit_request(3);
+  req.mutable_path()->mutable_poses()->mutable_poses(0)->set_t(-1e308);
+  req.mutable_path()->mutable_poses()->mutable_poses(1)->set_t(1e308);
+  EXPECT_TRUE(fails(req, StatusCode::INVALID_ARGUMENT,
+                    "path.poses.poses[1].t: inf s after the previous pose (t = -1e+308): a step lasts at most 60 s"));
 }
 
 TEST_F(ServiceErrors, BadGenerator) {
   EXPECT_TRUE(fails(generated_request("husky_ur5e", "zigzag", 1.0), StatusCode::INVALID_ARGUMENT,
                     "path.generator.name: unknown generator 'zigzag'"));
   EXPECT_TRUE(fails(generated_request("husky_ur5e", "sine", 1.0, -0.1), StatusCode::INVALID_ARGUMENT,
-                    "path.generator.dt: must be finite and > 0"));
+                    "path.generator.dt: must be in (0, 60] s, got -0.1"));
+  // Reported as the generator's dt, not as the options' dt it would also set.
+  EXPECT_TRUE(fails(generated_request("husky_ur5e", "sine", 200.0, 100.0), StatusCode::INVALID_ARGUMENT,
+                    "path.generator.dt: must be in (0, 60] s, got 100"));
   EXPECT_TRUE(fails(generated_request("husky_ur5e", "sine", 0.01, 0.1), StatusCode::INVALID_ARGUMENT,
                     "path.generator.duration"));
   auto req = generated_request("husky_ur5e", "sine", 1.0);
@@ -417,6 +427,31 @@ TEST_F(ServiceErrors, TrackProtocolErrors) {
     EXPECT_NE(s.error_message().find("goal[1].t: times must strictly increase"), std::string::npos)
         << s.error_message();
   }
+  {
+    // Finite times whose difference overflows: a step of infinite duration (the fuzzer's; it
+    // integrated the base to a non-finite pose).
+    grpc::ClientContext ctx;
+    auto stream = live_->stub->Track(&ctx);
+    v1::TrackRequest start;
+    start.mutable_start()->set_robot_name("holonomic_ur5e");
+    ASSERT_TRUE(stream->Write(start));
+    v1::TrackRequest goal;
+    goal.mutable_goal()->set_t(-1e308);
+    goal.mutable_goal()->mutable_goal()->mutable_position()->set_x(1.0);
+    goal.mutable_goal()->mutable_goal()->mutable_orientation()->set_w(1.0);
+    ASSERT_TRUE(stream->Write(goal));
+    v1::TrackResponse resp;
+    ASSERT_TRUE(stream->Read(&resp));
+    goal.mutable_goal()->set_t(1e308);
+    ASSERT_TRUE(stream->Write(goal));
+    EXPECT_FALSE(stream->Read(&resp));
+    const auto s = stream->Finish();
+    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(s.error_message().find("goal[1].t: inf s after the previous goal (t = -1e+308): a step lasts at most "
+                                     "60 s (or set goal[1].dt)"),
+              std::string::npos)
+        << s.error_message();
+  }
 }
 
 /// Sends TrackStart (lookahead `lookahead`) and one goal at t = 1 whose preview `edit` fills;
@@ -498,6 +533,11 @@ TEST_F(ServiceErrors, TrackPreviewErrorsNameTheField) {
         g.mutable_preview(0)->mutable_pose()->mutable_position()->set_y(std::numeric_limits<double>::quiet_NaN());
       },
       code, "goal[0].preview[0].pose.position"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5, [](v1::TrackGoal& g) { add_preview(g, 1e308); }, code,
+      "goal[0].preview[0].t: 1e+308 s after goal[0].t (1): a step lasts at most 60 s"));
+  EXPECT_TRUE(track_preview_fails(
+      stub, 5, [](v1::TrackGoal& g) { g.set_dt(61.0); }, code, "goal[0].dt: must be in (0, 60] s, got 61"));
   // The greedy planner ignores a preview, but it is still checked.
   EXPECT_TRUE(track_preview_fails(
       stub, 1, [](v1::TrackGoal& g) { add_preview(g, 0.5); }, code, "goal[0].preview[0].t: must be after"));

@@ -114,8 +114,8 @@ Result<optim::State> state_from_proto(const v1::State& ps, const model::RobotMod
 double default_dt(const v1::PathSpec& path) {
   // An invalid generator dt is reported by path_from_proto as path.generator.dt, invalid times
   // of an explicit path as path.poses.poses[i].t.
-  if (path.has_generator() && path.generator().has_dt() && std::isfinite(path.generator().dt()) &&
-      path.generator().dt() > 0.0) {
+  if (path.has_generator() && path.generator().has_dt() && path.generator().dt() > 0.0 &&
+      path.generator().dt() <= path::kMaxStepDuration) {
     return path.generator().dt();
   }
   if (path.has_poses() && path.poses().poses_size() >= 2) {

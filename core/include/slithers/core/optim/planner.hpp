@@ -125,13 +125,15 @@ class StepPlanner {
   StepPlanner(StepPlanner&&) noexcept;
   StepPlanner& operator=(StepPlanner&&) noexcept;
 
-  /// Solves one step towards world_T_goal, reached after `dt` seconds (<= 0: options.dt), and
-  /// advances the state. Never throws; a solver failure is reported in the result's status.
+  /// Solves one step towards world_T_goal, reached after `dt` seconds (<= 0: options.dt; longer
+  /// than path::kMaxStepDuration: that long, which path::validate and the server's Track checks
+  /// keep from happening), and advances the state. Never throws; a solver failure is reported in the result's status.
   StepResult step(const lie::SE3& world_T_goal, double t, double dt = 0.0);
   /// The same with the goals after this one (their times after t, increasing): with
   /// options.lookahead = N > 1 the first N - 1 of them are the horizon (see "Lookahead" above);
   /// greedy planning (N = 1) ignores them. Step i of the horizon lasts preview[i].t minus the time
-  /// before it; the horizon ends before a preview goal whose time does not increase.
+  /// before it; the horizon ends before a preview goal whose time does not increase, or increases
+  /// by more than path::kMaxStepDuration.
   StepResult step(const lie::SE3& world_T_goal, double t, double dt, std::span<const path::TimedPose> preview);
 
   /// Replaces the current state with a measured one (closed loop): the next step starts from it.

@@ -23,13 +23,17 @@ using Path = std::vector<TimedPose>;
 /// The step duration (s) used where nothing else gives one: a generated path's default sampling,
 /// the first step of a one-pose path, a Track session's first goal.
 inline constexpr double kDefaultStepDuration = 0.1;
+/// The longest step (s): PlannerOptions::dt, a path's spacing, a Track goal's dt, a preview
+/// goal's spacing. No robot follows a pose a minute away in one step, and a step of unbounded
+/// duration integrates the base velocities to a non-finite pose.
+inline constexpr double kMaxStepDuration = 60.0;
 
 /// The first step's default duration for a path whose first two times are t0 and t1: its own
-/// spacing t1 - t0, or kDefaultStepDuration if that is not finite and > 0 (an invalid path is
-/// reported by validate()).
+/// spacing t1 - t0, or kDefaultStepDuration if that is not in (0, kMaxStepDuration] (an invalid
+/// path is reported by validate()).
 inline double first_step_duration(double t0, double t1) {
   const double h = t1 - t0;
-  return h > 0.0 && h < std::numeric_limits<double>::infinity() ? h : kDefaultStepDuration;
+  return h > 0.0 && h <= kMaxStepDuration ? h : kDefaultStepDuration;
 }
 /// The same for a whole path (one pose: kDefaultStepDuration).
 inline double first_step_duration(const Path& path) {
@@ -49,14 +53,15 @@ struct GeneratorParams {
 
 /// "vertical_helix", "sine", "horizontal_helix".
 std::vector<std::string> generator_names();
-/// INVALID_ARGUMENT for an unknown name or bad parameters (non-finite, dt <= 0, duration < dt,
+/// INVALID_ARGUMENT for an unknown name or bad parameters (non-finite, dt outside
+/// (0, kMaxStepDuration], duration < dt,
 /// more than max_samples samples); Error::field names the argument: "name", "dt", "duration",
 /// "a", "b".
 Result<Path> generate(std::string_view name, const GeneratorParams& params,
                       std::size_t max_samples = 10'000'000);
 
 /// Checks a path built elsewhere (e.g. from an API request): non-empty, finite, strictly
-/// increasing t, orthonormal rotations. Error::field is the pose's place, e.g. "[3].t" (none for
+/// increasing t at most kMaxStepDuration apart, orthonormal rotations. Error::field is the pose's place, e.g. "[3].t" (none for
 /// an empty path): a caller places it with within(error, "path.poses").
 Status validate(const Path& path);
 
