@@ -145,6 +145,22 @@ def test_plan_arrays_and_csv_file(client: slithers.Client, tmp_path: Path) -> No
     assert_same_plan(r2, ref)
 
 
+def test_path_csv_reader_accepts_and_rejects_as_the_cli_does(tmp_path: Path) -> None:
+    f = tmp_path / "path.csv"
+    # A quaternion within the CLI's 1e-3 of unit norm is normalised (1e-6 was stricter than the CLI).
+    f.write_text(slithers.PATH_CSV_HEADER + "\n0,1,0,0,1.0005,0,0,0\n0.1,1,0,0,1,0,0,0\n")
+    t, poses = slithers.read_path_csv(f)
+    assert np.array_equal(poses[0], poses[1])
+    # At most 60 s between poses (path::kMaxStepDuration); a difference that overflows too.
+    for text, why in [("1,0,0,0,1,0,0,0\n61.5,0,0,0,1,0,0,0\n",
+                       ":3: t = 61.5 is 60.5 s after the previous t = 1.0 (line 2): a step lasts at most 60 s"),
+                      ("-1e308,0,0,0,1,0,0,0\n1e308,0,0,0,1,0,0,0\n", ":3: t = 1e+308 is inf s after")]:
+        f.write_text(slithers.PATH_CSV_HEADER + "\n" + text)
+        with pytest.raises(slithers.InvalidArgument) as e:
+            slithers.read_path_csv(f)
+        assert why in str(e.value), str(e.value)
+
+
 def test_plan_inline_model_start_and_options(client: slithers.Client) -> None:
     model = client.get_robot("husky_ur5e")
     model["name"] = "inline_husky"

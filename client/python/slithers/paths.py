@@ -24,7 +24,9 @@ GENERATORS = ("vertical_helix", "sine", "horizontal_helix")
 #: Header row of a path CSV file.
 PATH_CSV_HEADER = "t,x,y,z,qw,qx,qy,qz"
 _COLUMNS = PATH_CSV_HEADER.split(",")
-_QUAT_NORM_TOLERANCE = 1e-6
+_QUAT_NORM_TOLERANCE = 1e-3  # core/src/path_csv.cpp kQuatNormTolerance
+#: Longest step (s) between two poses of a path (core path::kMaxStepDuration).
+_MAX_STEP_DURATION = 60.0
 
 
 def _number(field: str) -> Tuple[float, str]:
@@ -47,7 +49,8 @@ def read_path_csv(file: Union[str, "os.PathLike[str]"]) -> Tuple[np.ndarray, np.
 
     Format: a header row ``t,x,y,z,qw,qx,qy,qz``, then one pose per row; blank lines and lines
     starting with ``#`` are skipped; fields may be padded with spaces. Times must strictly
-    increase; each quaternion must have unit norm within 1e-6 and is normalised. The quaternions
+    increase, at most 60 s apart (a step's longest duration); each quaternion must have unit norm
+    within 1e-3 and is normalised. The quaternions
     returned are the ones the C++ client sends for the file (read through a rotation matrix), so
     that a plan of the file is the CLI's plan bit for bit.
 
@@ -96,6 +99,10 @@ def read_path_csv(file: Union[str, "os.PathLike[str]"]) -> Tuple[np.ndarray, np.
         if ts and not v[0] > ts[-1]:
             raise InvalidArgument(f"{name}:{line_no}: t = {v[0]} is not greater than the previous t = {ts[-1]} "
                                   f"(line {previous_line}): times must strictly increase")
+        if ts and not v[0] - ts[-1] <= _MAX_STEP_DURATION:
+            raise InvalidArgument(f"{name}:{line_no}: t = {v[0]} is {v[0] - ts[-1]} s after the previous "
+                                  f"t = {ts[-1]} (line {previous_line}): a step lasts at most "
+                                  f"{_MAX_STEP_DURATION:g} s")
         q = (v[4], v[5], v[6], v[7])
         n = _eigen.norm(q)
         if not abs(n - 1.0) <= _QUAT_NORM_TOLERANCE:
