@@ -386,72 +386,40 @@ TEST_F(ServiceErrors, TrackProtocolErrors) {
     EXPECT_EQ(s.error_code(), StatusCode::NOT_FOUND);
     EXPECT_NE(s.error_message().find("start.robot_name"), std::string::npos) << s.error_message();
   }
-  {
+  // The first goal (at t0) is answered, the second (the first edited by `edit`) ends the session.
+  const auto second_goal_fails = [&](const std::string& robot, double t0,
+                                     const std::function<void(v1::TrackGoal&)>& edit, const std::string& text) {
     grpc::ClientContext ctx;
     auto stream = live_->stub->Track(&ctx);
     v1::TrackRequest start;
-    start.mutable_start()->set_robot_name("husky_ur5e");
+    start.mutable_start()->set_robot_name(robot);
     ASSERT_TRUE(stream->Write(start));
     v1::TrackRequest goal;
-    goal.mutable_goal()->set_t(0.0);
+    goal.mutable_goal()->set_t(t0);
     goal.mutable_goal()->mutable_goal()->mutable_position()->set_x(1.0);
     goal.mutable_goal()->mutable_goal()->mutable_orientation()->set_w(1.0);
     ASSERT_TRUE(stream->Write(goal));
     v1::TrackResponse resp;
     ASSERT_TRUE(stream->Read(&resp));
-    goal.mutable_goal()->mutable_measured()->add_u(0.0);  // wrong size, no base pose
-    goal.mutable_goal()->set_t(0.1);
+    edit(*goal.mutable_goal());
     ASSERT_TRUE(stream->Write(goal));
     EXPECT_FALSE(stream->Read(&resp));
     const auto s = stream->Finish();
     EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("goal[1].measured.base_pose: required"), std::string::npos) << s.error_message();
-  }
-  {
-    grpc::ClientContext ctx;
-    auto stream = live_->stub->Track(&ctx);
-    v1::TrackRequest start;
-    start.mutable_start()->set_robot_name("husky_ur5e");
-    ASSERT_TRUE(stream->Write(start));
-    v1::TrackRequest goal;
-    goal.mutable_goal()->set_t(1.0);
-    goal.mutable_goal()->mutable_goal()->mutable_position()->set_x(1.0);
-    goal.mutable_goal()->mutable_goal()->mutable_orientation()->set_w(1.0);
-    ASSERT_TRUE(stream->Write(goal));
-    v1::TrackResponse resp;
-    ASSERT_TRUE(stream->Read(&resp));
-    ASSERT_TRUE(stream->Write(goal));  // same t again
-    EXPECT_FALSE(stream->Read(&resp));
-    const auto s = stream->Finish();
-    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("goal[1].t: times must strictly increase"), std::string::npos)
-        << s.error_message();
-  }
-  {
-    // Finite times whose difference overflows: a step of infinite duration (the fuzzer's; it
-    // integrated the base to a non-finite pose).
-    grpc::ClientContext ctx;
-    auto stream = live_->stub->Track(&ctx);
-    v1::TrackRequest start;
-    start.mutable_start()->set_robot_name("holonomic_ur5e");
-    ASSERT_TRUE(stream->Write(start));
-    v1::TrackRequest goal;
-    goal.mutable_goal()->set_t(-1e308);
-    goal.mutable_goal()->mutable_goal()->mutable_position()->set_x(1.0);
-    goal.mutable_goal()->mutable_goal()->mutable_orientation()->set_w(1.0);
-    ASSERT_TRUE(stream->Write(goal));
-    v1::TrackResponse resp;
-    ASSERT_TRUE(stream->Read(&resp));
-    goal.mutable_goal()->set_t(1e308);
-    ASSERT_TRUE(stream->Write(goal));
-    EXPECT_FALSE(stream->Read(&resp));
-    const auto s = stream->Finish();
-    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("goal[1].t: inf s after the previous goal (t = -1e+308): a step lasts at most "
-                                     "60 s (or set goal[1].dt)"),
-              std::string::npos)
-        << s.error_message();
-  }
+    EXPECT_NE(s.error_message().find(text), std::string::npos) << s.error_message();
+  };
+  second_goal_fails("husky_ur5e", 0.0,
+                    [](v1::TrackGoal& g) {
+                      g.mutable_measured()->add_u(0.0);  // wrong size, no base pose
+                      g.set_t(0.1);
+                    },
+                    "goal[1].measured.base_pose: required");
+  second_goal_fails("husky_ur5e", 1.0, [](v1::TrackGoal&) {}, "goal[1].t: times must strictly increase");
+  // Finite times whose difference overflows: a step of infinite duration (the fuzzer's; it
+  // integrated the base to a non-finite pose).
+  second_goal_fails("holonomic_ur5e", -1e308, [](v1::TrackGoal& g) { g.set_t(1e308); },
+                    "goal[1].t: inf s after the previous goal (t = -1e+308): a step lasts at most 60 s (or set "
+                    "goal[1].dt)");
 }
 
 /// Sends TrackStart (lookahead `lookahead`) and one goal at t = 1 whose preview `edit` fills;
