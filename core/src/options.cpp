@@ -125,6 +125,8 @@ Result<ResolvedOptions> resolve(const PlannerOptions& in, const model::RobotMode
     return invalid_field("singularity_weight", fmt::format("must be finite and >= 0, got {}", o.singularity_weight));
   if (!std::isfinite(o.singularity_margin) || o.singularity_margin < 0.0)
     return invalid_field("singularity_margin", fmt::format("must be finite and >= 0, got {}", o.singularity_margin));
+  // Without redundancy the margin could only trade pose error (options.hpp).
+  if (n <= 6) o.singularity_weight = 0.0;
   if (!std::isfinite(o.tolerance) || o.tolerance < 1e-15 || o.tolerance > 1.0)
     return invalid_field("tolerance", fmt::format("must be in [1e-15, 1], got {}", o.tolerance));
   if (o.max_iterations < 1 || o.max_iterations > 100000)

@@ -397,11 +397,15 @@ TEST(SingularityMargin, ClosedLoopWithJointNoiseKeepsItsBranch) {
 /// The margin never outweighs a goal within reach (newton_solver.cpp, kMarginPenaltyFactor): one
 /// step from a random posture of a random arm (6 joints, every base kind) to the pose of a
 /// nearby state inside its box, at the measured weight. Every step converges, at the margin
-/// measured here and, on a fixed base, where the arm has no redundancy for the margin to use,
-/// at a margin 3x as wide. Before, near a singular configuration the margin's gradient took
-/// the QP's multiplier out of the unit ball and the penalty iteration ended such a step at a
-/// pose error: 19 of the 150 steps at margin 0.1 and 28 of the 50 at 0.3. The hinge is active
-/// at most of the starts (141 of the 200), so the steps test it.
+/// measured here and, on a mobile base, at a margin 1.5x as wide. Before, near a singular
+/// configuration the margin's gradient took the QP's multiplier out of the unit ball and the
+/// penalty iteration ended such a step at a pose error: 19 of the 150 steps at margin 0.1 (18 of
+/// them on the fixed base) and 2 of the 100 at 0.15. The fixed arms, without redundancy, now have
+/// the margin off (options.hpp). The hinge is active at most of the mobile starts (149 of the
+/// 200), so the steps test it. Not yet at 3x the margin: 6 of 100 mobile steps end off their goal,
+/// where the QP's active set fixes variables at their bounds until the linearised constraint
+/// has fewer than 6 free ones and no SQP step (a QP without the margin there: random robots
+/// 83.5 -> 82.5 %, left).
 TEST(SingularityMargin, NeverOutweighsAGoalWithinReach) {
   std::mt19937 rng(kSeed + 7u);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -423,12 +427,13 @@ TEST(SingularityMargin, NeverOutweighsAGoalWithinReach) {
     const lie::SE3 goal = kinematics::step_fk(*m, start.world_T_base, u, 0.1);
     const double s = singularity_measure(arm_body_jacobian(*m, start.u.tail(n - nb)),
                                          1.0 / optim::detail::arm_length_scale(*m));
-    for (const double margin : {kMargin, 3.0 * kMargin}) {
-      if (margin > kMargin && kind != model::BaseKind::kFixed) continue;
+    for (const double margin : {kMargin, 1.5 * kMargin}) {
+      if (margin > kMargin && kind == model::BaseKind::kFixed) continue;
       optim::PlannerOptions o;
       o.singularity_weight = kWeight;
       o.singularity_margin = margin;
       o.posture = start.u;
+      ASSERT_EQ(optim::resolve(o, *m)->singularity_weight, n > 6 ? kWeight : 0.0);
       auto planner = optim::StepPlanner::create(m, o, start);
       ASSERT_TRUE(planner.ok()) << planner.error().message;
       const optim::StepResult r = planner->step(goal, 0.0, 0.1);
@@ -436,10 +441,10 @@ TEST(SingularityMargin, NeverOutweighsAGoalWithinReach) {
           << model::to_string(kind) << " arm " << k << ", margin " << margin << ", s(q) = " << s << ": error "
           << r.position_error << " m, " << r.rotation_error << " rad";
       ++steps;
-      active += s < margin ? 1 : 0;
+      active += s < margin && n > 6 ? 1 : 0;
     }
   }
-  EXPECT_EQ(steps, 200);
+  EXPECT_EQ(steps, 250);
   EXPECT_GE(active, 120) << "the hinge active at too few starts to test it";
 }
 

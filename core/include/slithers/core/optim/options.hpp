@@ -99,6 +99,11 @@ struct PlannerOptions {
   /// multiplier): random robots 79.9 % (the rest where a step is out of reach, whose best effort
   /// the margin still moves), the differential-drive vertical helix at dt 0.1 at 9.8 rad/s^3, the
   /// other paper runs the same.
+  /// Off (resolved to 0) for a robot of at most 6 variables: without redundancy no motion keeps
+  /// the margin and meets the goal, so the margin could only trade pose error for itself. The
+  /// random robots' fixed 6-joint arms had lost 180 of 180 steps (seed 1054) and 105 of 144
+  /// (seed 1042) to it; with it off there, 79.9 -> 83.5 % converged after 1 s (step_stats
+  /// random --singularity 1000), the paper robots (8 and 9 variables) unchanged.
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
