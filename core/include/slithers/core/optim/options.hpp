@@ -103,7 +103,9 @@ struct PlannerOptions {
   /// the margin and meets the goal, so the margin could only trade pose error for itself. The
   /// random robots' fixed 6-joint arms had lost 180 of 180 steps (seed 1054) and 105 of 144
   /// (seed 1042) to it; with it off there, 79.9 -> 83.5 % converged after 1 s (step_stats
-  /// random --singularity 1000), the paper robots (8 and 9 variables) unchanged.
+  /// random --singularity 1000; the steps after 1 s short of their goal with neither a bound
+  /// active nor a singularity near, i.e. without a stated reason, 84 -> 4, the 4 at
+  /// max_iterations), the paper robots (8 and 9 variables) unchanged.
   double singularity_weight = 0.0;
   double singularity_margin = 0.1;
   ErrorModel error_model = ErrorModel::kGeodesic;
