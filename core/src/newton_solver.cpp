@@ -90,7 +90,9 @@ constexpr double kMarginHessianLag = 0.05;
 /// margin's share of the multiplier (reachable_without_margin), it is taken, on the merit
 /// f + nu ||c|| with nu = kMarginPenaltyFactor ||y|| (never lowered within a step), along which
 /// it descends (Nocedal & Wright §18.3: nu > ||y||). Measured with it: those 200 steps all
-/// converge; random robots 79.9 % (6 steps at max_iterations, 5 before; the rest are steps out of
+/// converge (the test now: 250 steps, 21 of which the solver before failed; the fixed arms since
+/// have the margin off, options.hpp); random robots 79.9 % (6 steps at max_iterations, 5 before;
+/// 83.5 % with the margin off for robots without redundancy; the rest are steps out of
 /// reach, whose best effort the margin moves); the twelve paper runs with the same statuses and RMSE but the
 /// differential-drive vertical helix at dt 0.1 (its steady jerk 13.2 -> 9.8 rad/s^3, RMSE
 /// 0.0561 -> 0.0560), step times the same within the noise (step_stats paper --singularity

@@ -127,7 +127,8 @@ class StepPlanner {
 
   /// Solves one step towards world_T_goal, reached after `dt` seconds (<= 0: options.dt; longer
   /// than path::kMaxStepDuration: that long, which path::validate and the server's Track checks
-  /// keep from happening), and advances the state. Never throws; a solver failure is reported in the result's status.
+  /// keep from happening), and advances the state. Never throws; a solver failure is reported
+  /// in the result's status.
   StepResult step(const lie::SE3& world_T_goal, double t, double dt = 0.0);
   /// The same with the goals after this one (their times after t, increasing): with
   /// options.lookahead = N > 1 the first N - 1 of them are the horizon (see "Lookahead" above);

@@ -54,15 +54,15 @@ struct GeneratorParams {
 /// "vertical_helix", "sine", "horizontal_helix".
 std::vector<std::string> generator_names();
 /// INVALID_ARGUMENT for an unknown name or bad parameters (non-finite, dt outside
-/// (0, kMaxStepDuration], duration < dt,
-/// more than max_samples samples); Error::field names the argument: "name", "dt", "duration",
-/// "a", "b".
+/// (0, kMaxStepDuration], duration < dt, more than max_samples samples); Error::field names the
+/// argument: "name", "dt", "duration", "a", "b".
 Result<Path> generate(std::string_view name, const GeneratorParams& params,
                       std::size_t max_samples = 10'000'000);
 
 /// Checks a path built elsewhere (e.g. from an API request): non-empty, finite, strictly
-/// increasing t at most kMaxStepDuration apart, orthonormal rotations. Error::field is the pose's place, e.g. "[3].t" (none for
-/// an empty path): a caller places it with within(error, "path.poses").
+/// increasing t at most kMaxStepDuration apart, orthonormal rotations. Error::field is the
+/// pose's place, e.g. "[3].t" (none for an empty path): a caller places it with
+/// within(error, "path.poses").
 Status validate(const Path& path);
 
 }  // namespace slithers::path
